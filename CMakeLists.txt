@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.25)
+project(dlsm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(DLSM_WERROR "Treat warnings as errors" OFF)
+option(DLSM_BUILD_TESTS "Build the test suite" ON)
+option(DLSM_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(dlsm_warnings INTERFACE)
+target_compile_options(dlsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+                                               $<$<BOOL:${DLSM_WERROR}>:-Werror>)
+
+add_subdirectory(src)
+add_subdirectory(apps/dlsm)
+
+if(DLSM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DLSM_BUILD_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()

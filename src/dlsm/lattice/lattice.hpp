@@ -1,0 +1,56 @@
+// Regular lattices (cubic II, bcc II), body shapes, and bond generation.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "dlsm/core/types.hpp"
+#include "dlsm/model/bonds.hpp"
+#include "dlsm/model/particles.hpp"
+
+namespace dlsm {
+
+enum class LatticeType { kCubic2, kBcc };
+
+struct LatticeSpec {
+  LatticeType type = LatticeType::kCubic2;
+  double d = 1.0;              // particle size
+  double gap_threshold = 0.5;  // bond when |xB - xA| - d < gap_threshold * d
+};
+
+// Lattice constants derived from the type and the particle size.
+struct LatticeConstants {
+  double alpha;          // sum l^2 / V over bonds counted once (Eq. 28), per unit volume of bulk lattice
+  double volume;         // volume per particle
+  double face_area;      // area per particle on a face layer normal to an axis
+  double face_layer;     // thickness within which particles count as on a face
+  double bond_radius;    // centre distance below which two particles bond
+};
+LatticeConstants lattice_constants(const LatticeSpec& spec);
+std::string to_string(LatticeType t);
+
+// A half-space (x - point) . normal <= 0; the normal points out of the body.
+struct HalfSpace {
+  Vec3 point;
+  Vec3 normal;  // unit
+};
+
+// A body is a box intersected with any number of half-spaces.
+struct BodyShape {
+  Vec3 lo, hi;
+  std::vector<HalfSpace> cuts;
+  bool contains(const Vec3& x, double tol) const;
+};
+
+// Lattice points inside [lo, hi] of a lattice anchored at origin, in lattice (x fastest) order.
+std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, const Vec3& lo, const Vec3& hi);
+
+// Bonds between all particle pairs closer than bond_radius (kd-tree, O(N log N)); i < j,
+// ordered by i then j. Returns the bonds with directions deduplicated into a table; not coloured.
+ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d);
+
+// Greedy edge colouring: reorders the bonds so that each colour is contiguous and no two bonds of one
+// colour share a particle. Deterministic.
+void color_bonds(ContinuumBonds& bonds, Index n_particles);
+
+}  // namespace dlsm

@@ -1,0 +1,49 @@
+// Particles as a struct of arrays. Indices [0, n_owned) are owned by this process; [n_owned, size())
+// are ghosts (copies of a neighbour rank's particles, for distributed runs). A serial run has no ghosts.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "dlsm/core/types.hpp"
+
+namespace dlsm {
+
+enum FixMask : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
+
+struct Particles {
+  std::vector<GlobalId> gid;        // stable global id
+  std::vector<Vec3> x0;             // reference position
+  std::vector<Vec3> u;              // displacement
+  std::vector<Vec3> v;              // velocity (at t - dt/2 between steps)
+  std::vector<Vec3> f;              // internal + external force of the current step
+  std::vector<double> mass;
+  std::vector<double> volume;       // volume the particle represents (for stress)
+  std::vector<std::uint16_t> body;  // index of the body it was generated in
+  std::vector<std::uint8_t> fixed;  // FixMask: components whose velocity is prescribed
+  std::vector<Sym3> strain;         // local strain [eps] (Eq. 5), from continuum bonds only
+  std::vector<Sym3> moment_inv;     // (sum dx dx^T)^-1 over intact continuum bonds; zero if singular
+  std::vector<Mat3> grad_accum;     // scratch: sum du dx^T
+  Index n_owned = 0;
+
+  Index size() const { return static_cast<Index>(x0.size()); }
+
+  void resize(Index n) {
+    const auto s = static_cast<std::size_t>(n);
+    gid.resize(s);
+    x0.resize(s, Vec3::Zero());
+    u.resize(s, Vec3::Zero());
+    v.resize(s, Vec3::Zero());
+    f.resize(s, Vec3::Zero());
+    mass.resize(s, 0.0);
+    volume.resize(s, 0.0);
+    body.resize(s, 0);
+    fixed.resize(s, 0);
+    strain.resize(s);
+    moment_inv.resize(s);
+    grad_accum.resize(s, Mat3::Zero());
+    n_owned = n;
+  }
+};
+
+}  // namespace dlsm

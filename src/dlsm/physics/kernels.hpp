@@ -1,0 +1,103 @@
+// Bond loops. Every loop walks the bonds colour by colour: inside a colour no two bonds share a
+// particle, so the scatter needs no atomics and each particle receives its contributions in colour
+// order, whatever the number of threads. The force loop is a template over the law, so the law's
+// code is inlined and there is no per-bond dispatch.
+#pragma once
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cassert>
+#include <vector>
+
+#include "dlsm/model/bonds.hpp"
+#include "dlsm/model/particles.hpp"
+#include "dlsm/physics/laws.hpp"
+
+namespace dlsm {
+
+// Calls fn(e) for every bond, colour by colour, in parallel inside a colour.
+template <class Fn>
+void for_each_bond_by_color(const ContinuumBonds& b, Fn&& fn) {
+  const std::size_t ncol = b.colors();
+#pragma omp parallel
+  for (std::size_t c = 0; c < ncol; ++c) {
+    const std::size_t e0 = b.color_begin[c], e1 = b.color_begin[c + 1];
+#pragma omp for schedule(static)
+    for (std::size_t e = e0; e < e1; ++e) fn(e);
+  }
+}
+
+// (sum dx dx^T)^-1 over intact continuum bonds for every particle; zero where the cluster is degenerate.
+void compute_moment_inverse(Particles& p, const ContinuumBonds& b);
+
+// Inverse of a symmetric moment matrix, or zero when it is (numerically) singular.
+Sym3 invert_moment(const Mat3& m);
+
+// Removes a broken bond from its particles' strain clusters.
+void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e);
+
+// Local strain of every particle (least squares, Eq. 5): eps = sym((sum du dx^T) M^-1).
+void compute_strain(Particles& p, const ContinuumBonds& b);
+
+inline ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e) {
+  const auto i = static_cast<std::size_t>(b.i[e]);
+  const auto j = static_cast<std::size_t>(b.j[e]);
+  const auto& g = b.directions[b.dir[e]];
+  return {p.u[j] - p.u[i], g.n, g.l, mean(p.strain[i], p.strain[j])};
+}
+
+// Sets p.f to the sum of continuum bond forces. Bonds whose state changes to broken are appended to
+// newly_broken in increasing bond order. If magnitude is non-null, magnitude[i] receives sum |F| over
+// the bonds of particle i (for the unbalanced-force ratio).
+template <ContinuumLaw Law>
+void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
+                         std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude) {
+  const std::size_t n = p.x0.size();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) p.f[i].setZero();
+  if (magnitude) magnitude->assign(n, 0.0);
+
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(nthreads));
+  const std::size_t ncol = b.colors();
+#pragma omp parallel
+  {
+    auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
+    for (std::size_t c = 0; c < ncol; ++c) {
+      const std::size_t e0 = b.color_begin[c], e1 = b.color_begin[c + 1];
+#pragma omp for schedule(static)
+      for (std::size_t e = e0; e < e1; ++e) {
+        const auto i = static_cast<std::size_t>(b.i[e]);
+        const auto j = static_cast<std::size_t>(b.j[e]);
+        assert(b.law[e] < laws.size());
+        const BondResponse r = laws[b.law[e]].respond(kinematics(p, b, e), b.state[e]);
+        if (r.state != b.state[e]) {
+          if (b.state[e] == kIntact) mine.push_back(e);
+          b.state[e] = r.state;
+        }
+        p.f[i] += r.force;
+        p.f[j] -= r.force;
+        if (magnitude) {
+          const double m = r.force.norm();
+          (*magnitude)[i] += m;
+          (*magnitude)[j] += m;
+        }
+      }
+    }
+  }
+  for (auto& v : broken) newly_broken.insert(newly_broken.end(), v.begin(), v.end());
+  std::sort(newly_broken.begin(), newly_broken.end());
+}
+
+// Elastic energy stored in the continuum bonds (deterministic sum).
+template <ContinuumLaw Law>
+double bond_energy(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws);
+
+// Virial stress of each particle, tension positive: sigma_i = 1/(2 V_i) sum_b F_ij (x) (x_j - x_i).
+template <ContinuumLaw Law>
+std::vector<Sym3> particle_stress(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws);
+
+}  // namespace dlsm
+
+#include "dlsm/physics/kernels_impl.hpp"

@@ -1,0 +1,77 @@
+// Constitutive laws of continuum bonds as small value types: a law sees the kinematics of one bond and
+// its state, and returns the force and the new state. It has no access to storage; the bond loop in
+// kernels.hpp is generic over the ContinuumLaw concept and is instantiated once per law type.
+#pragma once
+
+#include <concepts>
+#include <cstdint>
+
+#include "dlsm/core/types.hpp"
+#include "dlsm/model/bonds.hpp"
+
+namespace dlsm {
+
+// Kinematics of a continuum bond (i -> j).
+struct ContinuumKinematics {
+  Vec3 du;      // u_j - u_i
+  Vec3 n;       // reference unit direction i -> j (Eq. 3)
+  double l;     // reference length
+  Sym3 strain;  // mean of the two particles' local strains
+};
+
+struct BondResponse {
+  Vec3 force;           // force on particle i from j (Eq. 6); particle j receives -force
+  std::uint8_t state;   // BondState after this evaluation
+};
+
+// Normal deformation vector u^n (Eq. 4).
+inline Vec3 normal_deformation(const ContinuumKinematics& k) { return k.du.dot(k.n) * k.n; }
+
+// Multi-body shear deformation u^s (Eq. 5): [eps] n l minus its normal part. Rigid rotation has no strain.
+inline Vec3 shear_deformation(const ContinuumKinematics& k) {
+  const Vec3 w = (k.strain * k.n) * k.l;
+  return w - w.dot(k.n) * k.n;
+}
+
+template <class L>
+concept ContinuumLaw = requires(const L& law, const ContinuumKinematics& k, std::uint8_t state) {
+  { law.respond(k, state) } -> std::same_as<BondResponse>;
+  { law.energy(k, state) } -> std::convertible_to<double>;
+};
+
+// Elasto-brittle spring (Eqs. 24-25). Breaks in tension when u^n.n >= un_star, in shear when
+// |u^s| >= us_star. A broken bond keeps only a compressive normal force (u_n* set to zero, contact).
+// With infinite thresholds it is the linear elastic DLSM spring.
+struct ElastoBrittle {
+  double kn = 0;
+  double ks = 0;
+  double un_star = kInf;
+  double us_star = kInf;
+
+  BondResponse respond(const ContinuumKinematics& k, std::uint8_t state) const {
+    const double stretch = k.du.dot(k.n);
+    if (state != kIntact) {
+      if (stretch >= 0.0) return {Vec3::Zero(), state};
+      return {kn * stretch * k.n, state};
+    }
+    if (stretch >= un_star) return {Vec3::Zero(), kBrokenTension};
+    const Vec3 us = shear_deformation(k);
+    if (us.norm() >= us_star) {
+      // Shear failure: the normal spring keeps compression only.
+      return {stretch < 0.0 ? Vec3(kn * stretch * k.n) : Vec3::Zero(), kBrokenShear};
+    }
+    return {kn * stretch * k.n + ks * us, kIntact};
+  }
+
+  // Elastic energy stored in the bond: 1/2 kn (u^n)^2 + 1/2 ks |u^s|^2 (only the compressive normal part
+  // once broken).
+  double energy(const ContinuumKinematics& k, std::uint8_t state) const {
+    const double stretch = k.du.dot(k.n);
+    if (state != kIntact) return stretch < 0.0 ? 0.5 * kn * stretch * stretch : 0.0;
+    return 0.5 * kn * stretch * stretch + 0.5 * ks * shear_deformation(k).squaredNorm();
+  }
+};
+
+static_assert(ContinuumLaw<ElastoBrittle>);
+
+}  // namespace dlsm

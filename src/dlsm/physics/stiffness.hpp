@@ -1,0 +1,21 @@
+// Spring stiffness from E and nu (Eqs. 26-28 with the convention of design-notes.md: alpha = sum l^2 / V
+// with each bond counted once, per-bond energy 1/2 kn un^2 + 1/2 ks |us|^2).
+#pragma once
+
+namespace dlsm {
+
+struct SpringStiffness {
+  double kn;
+  double ks;
+};
+
+// kn = 3E / (alpha (1 - 2 nu)),  ks = 3 (1 - 4 nu) E / (alpha (1 + nu)(1 - 2 nu)).
+inline SpringStiffness spring_stiffness(double E, double nu, double alpha) {
+  return {3.0 * E / (alpha * (1.0 - 2.0 * nu)),
+          3.0 * (1.0 - 4.0 * nu) * E / (alpha * (1.0 + nu) * (1.0 - 2.0 * nu))};
+}
+
+// Two halves of a bond joining different materials act in series.
+inline double series(double a, double b) { return (a + b) == 0.0 ? 0.0 : 2.0 * a * b / (a + b); }
+
+}  // namespace dlsm

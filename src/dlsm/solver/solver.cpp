@@ -1,0 +1,131 @@
+#include "dlsm/solver/solver.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "dlsm/core/parallel.hpp"
+#include "dlsm/physics/kernels.hpp"
+
+namespace dlsm {
+
+double TimeFunction::operator()(double t) const {
+  switch (kind) {
+    case Kind::kConstant:
+      return 1.0;
+    case Kind::kRamp:
+      return duration <= 0 ? 1.0 : std::min(1.0, t / duration);
+    case Kind::kSin2Pulse: {
+      if (t < 0 || t > duration) return 0.0;
+      const double s = std::sin(std::numbers::pi * t / duration);
+      return s * s;
+    }
+  }
+  return 1.0;
+}
+
+double stable_time_step(const Model& m, double safety) {
+  const auto& p = m.particles;
+  const auto& b = m.bonds;
+  std::vector<double> ksum(p.x0.size(), 0.0);
+  for (std::size_t e = 0; e < b.size(); ++e) {
+    const auto& law = m.laws[b.law[e]];
+    const double k = law.kn + std::abs(law.ks);
+    ksum[static_cast<std::size_t>(b.i[e])] += k;
+    ksum[static_cast<std::size_t>(b.j[e])] += k;
+  }
+  double dt = kInf;
+  for (std::size_t i = 0; i < ksum.size(); ++i)
+    if (ksum[i] > 0) dt = std::min(dt, std::sqrt(2.0 * p.mass[i] / ksum[i]));
+  return safety * dt;
+}
+
+Solver::Solver(Model& model, double dt) : model_(model), dt_(dt) {}
+
+void Solver::set_conditions(Conditions c) {
+  cond_ = std::move(c);
+  stage_time_ = 0;
+  auto& p = model_.particles;
+  std::fill(p.fixed.begin(), p.fixed.end(), std::uint8_t{0});
+  for (const auto& vc : cond_.constraints)
+    for (Index i : vc.particles) p.fixed[static_cast<std::size_t>(i)] |= vc.mask;
+}
+
+void Solver::step(bool measure) {
+  auto& p = model_.particles;
+  auto& b = model_.bonds;
+  compute_strain(p, b);
+  newly_broken_.clear();
+  compute_bond_forces(p, b, model_.laws, newly_broken_, measure ? &magnitude_ : nullptr);
+  last_broken_.clear();
+  for (std::size_t e : newly_broken_) {
+    remove_from_moment(p, b, e);
+    last_broken_.push_back({steps_, time_, e, b.state[e]});
+  }
+  broken_total_ += newly_broken_.size();
+
+  // External loads at time t.
+  for (const auto& set : cond_.loads) {
+    const double s = set.scale(stage_time_);
+    for (std::size_t k = 0; k < set.particles.size(); ++k) p.f[static_cast<std::size_t>(set.particles[k])] += s * set.force[k];
+  }
+  const Vec3 g = cond_.gravity * cond_.gravity_scale(stage_time_);
+  // Prescribed velocities at t + dt/2.
+  for (const auto& vc : cond_.constraints) {
+    const Vec3 vel = vc.velocity * vc.scale(stage_time_ + 0.5 * dt_);
+    for (Index i : vc.particles)
+      for (int c = 0; c < 3; ++c)
+        if (vc.mask & (1u << c)) p.v[static_cast<std::size_t>(i)][c] = vel[c];
+  }
+
+  const double alpha = cond_.damping.local, visc = cond_.damping.viscous, dt = dt_;
+  const std::size_t n = static_cast<std::size_t>(p.n_owned);
+  double ratio_num = 0, ratio_den = 0;
+  if (measure) {
+    ratio_num = deterministic_sum(n, [&](std::size_t i) {
+      Vec3 F = p.f[i] + p.mass[i] * g;
+      for (int c = 0; c < 3; ++c)
+        if (p.fixed[i] & (1u << c)) F[c] = 0;
+      return F.norm();
+    });
+    ratio_den = deterministic_sum(n, [&](std::size_t i) { return magnitude_[i] + p.mass[i] * g.norm(); });
+    for (const auto& set : cond_.loads)
+      for (const auto& fl : set.force) ratio_den += fl.norm() * set.scale(stage_time_);
+  }
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = p.mass[i];
+    const std::uint8_t fx = p.fixed[i];
+    Vec3 F = p.f[i] + m * g;
+    for (int c = 0; c < 3; ++c) {
+      if (fx & (1u << c)) continue;
+      double vc = p.v[i][c];
+      double Fc = F[c];
+      // Local damping opposes the velocity with a fraction of the unbalanced force.
+      if (alpha > 0 && vc != 0.0) Fc -= alpha * std::abs(Fc) * (vc > 0 ? 1.0 : -1.0);
+      Fc -= visc * m * vc;
+      p.v[i][c] = vc + Fc / m * dt;
+    }
+    p.u[i] += p.v[i] * dt;
+  }
+  if (measure) last_ratio_ = ratio_den > 0 ? ratio_num / ratio_den : 0.0;
+  time_ += dt;
+  stage_time_ += dt;
+  ++steps_;
+}
+
+Metrics Solver::metrics() {
+  auto& p = model_.particles;
+  compute_strain(p, model_.bonds);
+  const std::size_t n = static_cast<std::size_t>(p.n_owned);
+  Metrics m;
+  m.kinetic_energy = deterministic_sum(n, [&](std::size_t i) { return 0.5 * p.mass[i] * p.v[i].squaredNorm(); });
+  m.strain_energy = bond_energy(p, model_.bonds, model_.laws);
+  m.unbalanced_ratio = last_ratio_;
+  m.max_displacement = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.u[i].squaredNorm(); }));
+  m.max_velocity = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.v[i].squaredNorm(); }));
+  m.broken_bonds = broken_total_;
+  m.finite = std::isfinite(m.kinetic_energy) && std::isfinite(m.strain_energy);
+  return m;
+}
+
+}  // namespace dlsm
