@@ -1,1 +1,129 @@
-int main() { return 0; }
+// dlsm command-line program: run or check a case file.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dlsm/core/error.hpp"
+#include "dlsm/core/log.hpp"
+#include "dlsm/io/case.hpp"
+#include "dlsm/run/runner.hpp"
+
+namespace {
+
+enum Exit { kOk = 0, kInputError = 2, kUnstable = 3, kRuntimeError = 4, kInterrupted = 130 };
+
+std::string hms(double s) {
+  if (!(s >= 0) || s > 1e7) return "--:--:--";
+  const long t = static_cast<long>(s + 0.5);
+  return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// A progress bar with ETA on a terminal; plain lines every ~10 s otherwise (logs, CI).
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool quiet) : tty_(isatty(fileno(stderr)) != 0), quiet_(quiet) {}
+
+  void operator()(const dlsm::ProgressInfo& p) {
+    if (quiet_) return;
+    std::string what;
+    double frac = -1;
+    if (p.stage_steps_planned > 0) {
+      frac = double(p.stage_step) / double(p.stage_steps_planned);
+      what = fmt::format("step {}/{}", p.stage_step, p.stage_steps_planned);
+    } else {
+      what = fmt::format("step {} ratio {:.2e} -> {:.1e}", p.stage_step, p.ratio, p.target_ratio);
+      if (p.ratio > 0 && p.target_ratio > 0 && p.ratio < 1)
+        frac = std::min(1.0, std::log(p.ratio) / std::log(p.target_ratio));
+    }
+    if (p.stage_index != stage_) {
+      stage_ = p.stage_index;
+      stage_start_ = p.elapsed_seconds;
+    }
+    const double stage_elapsed = p.elapsed_seconds - stage_start_;
+    const double eta = frac > 0.01 ? stage_elapsed * (1 - frac) / frac : -1;
+    const std::string head = fmt::format("[{}/{}] {}", p.stage_index + 1, p.stage_count, p.stage);
+    if (tty_) {
+      const int width = 30;
+      const int filled = frac >= 0 ? static_cast<int>(frac * width + 0.5) : 0;
+      std::string bar(static_cast<std::size_t>(filled), '#');
+      bar.resize(width, frac >= 0 ? '.' : '?');
+      std::fprintf(stderr, "\r%s [%s] %3.0f%% %s t=%.4gs ETA %s   ", head.c_str(), bar.c_str(),
+                   frac >= 0 ? 100 * frac : 0.0, what.c_str(), p.time, hms(eta).c_str());
+      if (p.stage_done) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    } else if (p.stage_done || p.elapsed_seconds - last_line_ >= 10.0) {
+      last_line_ = p.elapsed_seconds;
+      std::fprintf(stderr, "%s %s t=%.6gs elapsed %s ETA %s%s\n", head.c_str(), what.c_str(), p.time,
+                   hms(p.elapsed_seconds).c_str(), hms(eta).c_str(), p.stage_done ? " (stage done)" : "");
+    }
+  }
+
+ private:
+  bool tty_, quiet_;
+  int stage_ = -1;
+  double stage_start_ = 0, last_line_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dlsm: Distinct Lattice Spring Model for jointed rock masses"};
+  app.require_subcommand(1);
+  std::string case_file, out_dir;
+  std::vector<std::string> overrides;
+  int threads = 0;
+  bool quiet = false;
+
+  auto* run = app.add_subcommand("run", "Run a case file");
+  run->add_option("case", case_file, "case file (TOML)")->required();
+  run->add_option("--out,-o", out_dir, "output directory (default: results/<case name>)");
+  run->add_option("--set,-s", overrides, "override a case value, e.g. --set materials.rock.E=2e9")->take_all();
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_flag("--quiet,-q", quiet, "no progress output");
+
+  auto* check = app.add_subcommand("check", "Validate a case file and build its model without running it");
+  check->add_option("case", case_file, "case file (TOML)")->required();
+  check->add_option("--set,-s", overrides, "override a case value")->take_all();
+
+  CLI11_PARSE(app, argc, argv);
+  if (threads > 0) omp_set_num_threads(threads);
+
+  try {
+    dlsm::io::CaseSpec spec = dlsm::io::load_case(case_file, overrides);
+    if (check->parsed()) {
+      const auto model = dlsm::build_case_model(spec);
+      std::printf("%s: OK (%d particles, %zu continuum bonds, %zu stages)\n", case_file.c_str(), model.particles.size(),
+                  model.bonds.size(), spec.stages.size());
+      return kOk;
+    }
+    dlsm::RunOptions opt;
+    opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(case_file).stem()
+                                  : std::filesystem::path(out_dir);
+    ProgressPrinter printer(quiet);
+    opt.progress = [&](const dlsm::ProgressInfo& p) { printer(p); };
+    const auto r = dlsm::run_case(spec, opt);
+    if (r.status == "unstable") {
+      dlsm::log::error("{}", r.message);
+      return kUnstable;
+    }
+    if (r.status == "interrupted") {
+      dlsm::log::error("{}", r.message);
+      return kInterrupted;
+    }
+    std::printf("completed %lld steps (t = %.6g s); results in %s\n", r.steps, r.time, opt.out_dir.c_str());
+    return kOk;
+  } catch (const dlsm::InputError& e) {
+    dlsm::log::error("{}", e.what());
+    return kInputError;
+  } catch (const std::exception& e) {
+    dlsm::log::error("{}", e.what());
+    return kRuntimeError;
+  }
+}

@@ -1,0 +1,419 @@
+#include "dlsm/io/case.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <unistd.h>
+
+#include "dlsm/core/log.hpp"
+#include "dlsm/io/toml_reader.hpp"
+
+namespace dlsm::io {
+
+namespace {
+
+const std::vector<std::string> kFaces = {"x-", "x+", "y-", "y+", "z-", "z+"};
+
+TimeFunction read_time_function(TableReader& r, std::string_view key) {
+  TimeFunction tf;
+  if (!r.has(key)) return tf;
+  auto t = r.table(key);
+  const std::string type = t.choice("type", {"constant", "ramp", "sin2_pulse"}, std::nullopt);
+  if (type == "constant") {
+    tf.kind = TimeFunction::Kind::kConstant;
+  } else {
+    tf.kind = type == "ramp" ? TimeFunction::Kind::kRamp : TimeFunction::Kind::kSin2Pulse;
+    tf.duration = t.number("duration", positive(), "duration of the ramp or pulse in s");
+  }
+  t.finish();
+  return tf;
+}
+
+Selection read_selection(TableReader& r, const std::set<std::string>& bodies, bool allow_all) {
+  Selection s;
+  s.where = r.path();
+  const bool has_face = r.has("face"), has_region = r.has("region"), has_all = r.has("all");
+  const int n = int(has_face) + int(has_region) + int(has_all);
+  if (n != 1)
+    throw InputError(fmt::format("{}: expected exactly one of 'face' (one of x-, x+, y-, y+, z-, z+), "
+                                 "'region' ({{min = [..], max = [..]}}){}; found {}",
+                                 r.path(), allow_all ? " or 'all = true'" : "", n));
+  if (has_face) {
+    const std::string f = r.choice("face", kFaces, std::nullopt);
+    s.kind = Selection::Kind::kFace;
+    s.axis = f[0] - 'x';
+    s.side = f[1] == '-' ? -1 : 1;
+  } else if (has_region) {
+    auto reg = r.table("region");
+    s.kind = Selection::Kind::kRegion;
+    s.lo = reg.vec3("min", "lower corner of the region box, m");
+    s.hi = reg.vec3("max", "upper corner of the region box, m");
+    for (int c = 0; c < 3; ++c)
+      if (!(s.hi[c] > s.lo[c])) reg.fail("max", "each component larger than the same component of 'min'");
+    reg.finish();
+  } else {
+    if (!allow_all || !r.boolean_or("all", false)) r.fail("all", allow_all ? "true" : "'face' or 'region'");
+    s.kind = Selection::Kind::kAll;
+  }
+  if (r.has("body")) {
+    s.body = r.string("body", "name of a body");
+    if (!bodies.count(s.body)) {
+      const std::string near = nearest(s.body, bodies);
+      r.fail("body", fmt::format("the name of a body{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+    }
+  }
+  return s;
+}
+
+std::uint8_t read_components(TableReader& r) {
+  const std::string comps = r.string_or("components", "xyz", "displacement components to fix, e.g. \"z\" or \"xyz\"");
+  std::uint8_t mask = 0;
+  for (char c : comps) {
+    if (c != 'x' && c != 'y' && c != 'z') r.fail("components", "a string made of the letters x, y, z (e.g. \"xz\")");
+    mask |= static_cast<std::uint8_t>(1u << (c - 'x'));
+  }
+  if (!mask) r.fail("components", "at least one of x, y, z");
+  return mask;
+}
+
+Material read_material(TableReader& r, const std::string& name) {
+  Material m;
+  m.name = name;
+  m.E = r.number("E", positive(), "Young's modulus in Pa");
+  m.nu = r.number("nu", in_range(-1.0, 0.5, true, true), "Poisson's ratio");
+  m.density = r.number("density", positive(), "density in kg/m^3");
+  m.un_star = r.number_or("un_star", kInf, positive(), "normal deformation at tensile break, m");
+  m.us_star = r.number_or("us_star", kInf, positive(), "shear deformation at shear break, m");
+  r.finish();
+  if (m.nu > 0.25)
+    log::warn("{}: nu = {} > 0.25 gives negative shear springs (ks < 0); check stability", r.path(), m.nu);
+  return m;
+}
+
+}  // namespace
+
+std::string Selection::describe() const {
+  std::string b = body.empty() ? "" : fmt::format(" of body '{}'", body);
+  switch (kind) {
+    case Kind::kAll:
+      return "all particles" + b;
+    case Kind::kFace:
+      return fmt::format("face {}{}{}", char('x' + axis), side < 0 ? '-' : '+', b);
+    case Kind::kRegion:
+      return fmt::format("region [{}, {}, {}]-[{}, {}, {}]{}", lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), b);
+  }
+  return {};
+}
+
+void apply_override(toml::table& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(fmt::format("--set '{}': expected key=value, e.g. materials.rock.E=2e9", assignment));
+  const std::string path = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+
+  // Parse the value as TOML; a bare word is taken as a string.
+  std::optional<toml::table> parsed;
+  try {
+    parsed = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    toml::table t;
+    t.insert("v", text);
+    parsed = std::move(t);
+  }
+  const toml::node& value = *parsed->get("v");
+
+  // Split "a.b[2].c" or "a.b.2.c" into segments.
+  std::vector<std::string> segs;
+  std::string cur;
+  for (char ch : path) {
+    if (ch == '.' || ch == '[' || ch == ']') {
+      if (!cur.empty()) segs.push_back(cur);
+      cur.clear();
+    } else {
+      cur += ch;
+    }
+  }
+  if (!cur.empty()) segs.push_back(cur);
+  if (segs.empty()) throw InputError(fmt::format("--set '{}': empty key", assignment));
+
+  toml::node* node = &root;
+  std::string walked;
+  for (std::size_t k = 0; k < segs.size(); ++k) {
+    const std::string& s = segs[k];
+    const bool last = k + 1 == segs.size();
+    walked += (walked.empty() ? "" : ".") + s;
+    if (auto* t = node->as_table()) {
+      if (last) {
+        t->insert_or_assign(s, value);
+        return;
+      }
+      if (!t->contains(s)) t->insert(s, toml::table{});
+      node = t->get(s);
+    } else if (auto* a = node->as_array()) {
+      char* end = nullptr;
+      const long idx = std::strtol(s.c_str(), &end, 10);
+      if (*end != '\0' || idx < 0 || static_cast<std::size_t>(idx) >= a->size())
+        throw InputError(fmt::format("--set '{}': '{}' is not an index of an array of {} elements", assignment,
+                                     walked, a->size()));
+      if (last) {
+        a->replace(a->begin() + idx, value);
+        return;
+      }
+      node = a->get(static_cast<std::size_t>(idx));
+    } else {
+      throw InputError(fmt::format("--set '{}': '{}' is a value, not a table or array", assignment, walked));
+    }
+  }
+}
+
+CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(fmt::format("case file '{}' does not exist or is not a regular file", file.string()));
+  toml::table t;
+  try {
+    t = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    const auto& src = e.source();
+    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", file.string(), src.begin.line, src.begin.column,
+                                 e.description()));
+  }
+  for (const auto& o : overrides) apply_override(t, o);
+  return parse_case(std::move(t));
+}
+
+CaseSpec parse_case(toml::table input) {
+  CaseSpec c;
+  c.input = input;
+  TableReader root(c.input, "");
+  c.title = root.string_or("title", "dlsm case", "a title for the case");
+
+  {
+    auto lat = root.table("lattice");
+    const std::string type = lat.choice("type", {"cubic2", "bcc"}, std::string("cubic2"));
+    c.lattice.type = type == "bcc" ? LatticeType::kBcc : LatticeType::kCubic2;
+    c.lattice.d = lat.number("particle_size", positive(), "particle size d in m");
+    c.lattice.gap_threshold =
+        lat.number_or("gap_threshold", 0.5, in_range(0.0, 1.0, true, true), "bond gap threshold as a fraction of d");
+    lat.finish();
+  }
+
+  std::map<std::string, int> material_index;
+  {
+    auto mats = root.table("materials");
+    for (const auto& name : mats.keys()) {
+      mats.mark(name);
+      auto mt = mats.table(name);
+      material_index[name] = static_cast<int>(c.materials.size());
+      c.materials.push_back(read_material(mt, name));
+    }
+    if (c.materials.empty()) throw InputError("materials: expected at least one material table, e.g. [materials.rock]");
+  }
+  std::set<std::string> material_names;
+  for (const auto& [k, v] : material_index) material_names.insert(k);
+
+  std::set<std::string> body_names;
+  {
+    auto bodies = root.tables("bodies");
+    if (bodies.empty()) throw InputError("missing key 'bodies' (expected at least one [[bodies]] table)");
+    for (auto& b : bodies) {
+      Body body;
+      body.name = b.string("name", "the body's name");
+      if (body_names.count(body.name)) b.fail("name", "a name not used by another body");
+      body_names.insert(body.name);
+      const std::string mat = b.string("material", "the name of a [materials.*] table");
+      if (!material_index.count(mat)) {
+        const std::string near = nearest(mat, material_names);
+        b.fail("material", fmt::format("the name of a material{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+      }
+      body.material = material_index[mat];
+      auto box = b.table("box");
+      body.shape.lo = box.vec3("min", "lower corner of the body's box, m");
+      body.shape.hi = box.vec3("max", "upper corner of the body's box, m");
+      for (int k = 0; k < 3; ++k)
+        if (!(body.shape.hi[k] - body.shape.lo[k] > 0))
+          box.fail("max", fmt::format("a box of positive size: max[{}] > min[{}] = {}", k, k, body.shape.lo[k]));
+      box.finish();
+      for (auto& h : b.tables("halfspaces")) {
+        HalfSpace hs;
+        hs.point = h.vec3("point", "a point on the plane, m");
+        const Vec3 n = h.vec3("normal", "outward normal of the plane (the body keeps (x - point).normal <= 0)");
+        if (!(n.norm() > 0)) h.fail("normal", "a non-zero vector");
+        hs.normal = n.normalized();
+        h.finish();
+        body.shape.cuts.push_back(hs);
+      }
+      b.finish();
+      c.bodies.push_back(body);
+    }
+  }
+
+  if (auto s = root.optional_table("solver")) {
+    c.safety_factor = s->number_or("safety_factor", 0.5, in_range(0.0, 2.0, true, false),
+                                   "fraction of the estimated critical time step");
+    c.time_step = s->optional_number("time_step", positive(), "time step in s (overrides the automatic one)");
+    s->finish();
+  }
+
+  if (auto o = root.optional_table("output")) {
+    c.output.history_every = o->integer_or("history_every", 100, integer_at_least(1), "steps between history rows");
+    c.output.snapshot_every = o->integer_or("snapshot_every", 0, integer_at_least(0),
+                                            "steps between VTK frames (0: one frame at the end of each stage)");
+    c.output.vtk = o->boolean_or("vtk", true);
+    std::set<std::string> names;
+    for (auto& m : o->tables("monitors")) {
+      MonitorSpec ms;
+      ms.name = m.string("name", "monitor name (a column prefix in history.csv)");
+      if (names.count(ms.name)) m.fail("name", "a name not used by another monitor");
+      names.insert(ms.name);
+      if (m.has("point")) {
+        ms.at_point = true;
+        ms.point = m.vec3("point", "monitor position: the nearest particle is recorded");
+        if (m.has("face") || m.has("region") || m.has("all"))
+          m.fail("point", "either 'point' or one of 'face'/'region'/'all', not both");
+      } else {
+        ms.at_point = false;
+        ms.selection = read_selection(m, body_names, true);
+      }
+      m.finish();
+      c.output.monitors.push_back(ms);
+    }
+    o->finish();
+  }
+
+  auto stages = root.tables("stages");
+  if (stages.empty()) throw InputError("missing key 'stages' (expected at least one [[stages]] table)");
+  for (auto& s : stages) {
+    StageSpec st;
+    st.name = s.string_or("name", fmt::format("stage{}", c.stages.size() + 1), "stage name");
+    st.duration = s.optional_number("duration", positive(), "simulated time of the stage in s");
+    st.steps = s.optional_integer("steps", integer_at_least(1), "number of steps of the stage");
+    st.until_ratio = s.optional_number("until_ratio", in_range(0.0, 1.0, true, true),
+                                       "unbalanced-force ratio below which the stage ends");
+    if (!st.duration && !st.steps && !st.until_ratio)
+      throw InputError(fmt::format("{}: expected one of 'duration' (s), 'steps' or 'until_ratio' to end the stage",
+                                   s.path()));
+    st.max_steps = s.integer_or("max_steps", 10'000'000, integer_at_least(1), "step limit of a stage ended by until_ratio");
+    st.check_every = s.integer_or("check_every", 10, integer_at_least(1), "steps between unbalanced-force checks");
+    st.gravity = s.optional_vec3("gravity", "gravitational acceleration in m/s^2, e.g. [0, 0, -9.81]");
+    if (s.has("gravity_ramp")) st.gravity_scale = read_time_function(s, "gravity_ramp");
+    if (auto d = s.optional_table("damping")) {
+      Damping dm;
+      dm.local = d->number_or("local", 0.0, in_range(0.0, 1.0, false, true), "local damping coefficient");
+      dm.viscous = d->number_or("viscous", 0.0, non_negative(), "mass-proportional viscous damping in 1/s");
+      d->finish();
+      st.damping = dm;
+    }
+    if (s.has("fix")) {
+      std::vector<FixSpec> fixes;
+      for (auto& f : s.tables("fix")) {
+        FixSpec fs;
+        fs.selection = read_selection(f, body_names, true);
+        fs.mask = read_components(f);
+        fs.velocity = f.optional_vec3("velocity", "prescribed velocity in m/s of the fixed components").value_or(Vec3::Zero());
+        fs.scale = read_time_function(f, "time_function");
+        f.finish();
+        fixes.push_back(fs);
+      }
+      st.fixes = fixes;
+    }
+    if (s.has("pressure")) {
+      std::vector<PressureSpec> ps;
+      for (auto& p : s.tables("pressure")) {
+        PressureSpec pr;
+        pr.selection = read_selection(p, body_names, false);
+        if (pr.selection.kind != Selection::Kind::kFace)
+          throw InputError(fmt::format("{}: a pressure acts on a 'face' (x-, x+, y-, y+, z-, z+)", p.path()));
+        pr.value = p.number("value", {[](double x) { return std::isfinite(x); }, "a finite number"}, "pressure in Pa (positive pushes into the body)");
+        pr.scale = read_time_function(p, "time_function");
+        p.finish();
+        ps.push_back(pr);
+      }
+      st.pressures = ps;
+    }
+    if (auto mats = s.optional_table("materials")) {
+      for (const auto& name : mats->keys()) {
+        mats->mark(name);
+        if (!material_index.count(name)) {
+          const std::string near = nearest(name, material_names);
+          mats->fail(name, fmt::format("the name of a material{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+        }
+        auto mt = mats->table(name);
+        MaterialChange ch;
+        ch.E = mt.optional_number("E", positive(), "Young's modulus in Pa");
+        ch.nu = mt.optional_number("nu", in_range(-1.0, 0.5, true, true), "Poisson's ratio");
+        ch.density = mt.optional_number("density", positive(), "density in kg/m^3");
+        ch.un_star = mt.optional_number("un_star", positive(), "normal deformation at tensile break, m");
+        ch.us_star = mt.optional_number("us_star", positive(), "shear deformation at shear break, m");
+        mt.finish();
+        st.material_changes[name] = ch;
+      }
+      mats->finish();
+    }
+    s.finish();
+    c.stages.push_back(st);
+  }
+  root.finish();
+
+  // Refuse models that cannot fit in memory before allocating anything.
+  const double n = estimated_particles(c);
+  const double bytes = n * bytes_per_particle_estimate();
+  const double limit = 0.8 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (bytes > limit)
+    throw InputError(fmt::format("lattice.particle_size = {}: the bodies would hold about {:.3g} particles, needing about "
+                                 "{:.3g} GB of memory; this machine has {:.3g} GB (expected a larger particle size or smaller bodies)",
+                                 c.lattice.d, n, bytes / 1e9, limit / 0.8 / 1e9));
+  return c;
+}
+
+double bytes_per_particle_estimate() { return 600.0; }
+
+double estimated_particles(const CaseSpec& c) {
+  const double vol = lattice_constants(c.lattice).volume;
+  double n = 0;
+  for (const auto& b : c.bodies) {
+    const Vec3 ext = (b.shape.hi - b.shape.lo).array() + c.lattice.d;
+    n += ext.x() * ext.y() * ext.z() / vol;
+  }
+  return n;
+}
+
+std::vector<Index> select(const Model& m, const Selection& s) {
+  const auto& p = m.particles;
+  int body = -1;
+  Vec3 lo = m.lo, hi = m.hi;
+  if (!s.body.empty()) {
+    for (std::size_t b = 0; b < m.bodies.size(); ++b)
+      if (m.bodies[b].name == s.body) body = static_cast<int>(b);
+    if (body < 0) throw InputError(fmt::format("{}: body '{}' does not exist", s.where, s.body));
+    lo = m.bodies[static_cast<std::size_t>(body)].lo;
+    hi = m.bodies[static_cast<std::size_t>(body)].hi;
+  }
+  const double layer = m.constants.face_layer;
+  std::vector<Index> out;
+  for (Index i = 0; i < p.n_owned; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (body >= 0 && p.body[k] != body) continue;
+    const Vec3& x = p.x0[k];
+    bool in = false;
+    switch (s.kind) {
+      case Selection::Kind::kAll:
+        in = true;
+        break;
+      case Selection::Kind::kFace:
+        in = s.side < 0 ? x[s.axis] <= lo[s.axis] + layer : x[s.axis] >= hi[s.axis] - layer;
+        break;
+      case Selection::Kind::kRegion:
+        in = (x.array() >= s.lo.array()).all() && (x.array() <= s.hi.array()).all();
+        break;
+    }
+    if (in) out.push_back(i);
+  }
+  if (out.empty()) throw InputError(fmt::format("{}: {} contains no particle", s.where, s.describe()));
+  return out;
+}
+
+}  // namespace dlsm::io

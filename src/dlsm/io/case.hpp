@@ -1,0 +1,103 @@
+// The case file: a TOML description of lattice, materials, bodies, stages and outputs. parse_case()
+// validates everything (unknown keys, types, ranges) before anything is built or run.
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dlsm/model/model.hpp"
+#include "dlsm/solver/solver.hpp"
+
+namespace dlsm::io {
+
+// Which particles a boundary condition, load or monitor applies to.
+struct Selection {
+  enum class Kind { kAll, kFace, kRegion } kind = Kind::kAll;
+  int axis = 0;          // face: 0, 1, 2 for x, y, z
+  int side = 0;          // face: -1 (min) or +1 (max)
+  std::string body;      // optional: restrict to one body (its own faces for kFace)
+  Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region
+  std::string where;     // key path, for messages
+  std::string describe() const;
+};
+
+struct FixSpec {
+  Selection selection;
+  std::uint8_t mask = 0;
+  Vec3 velocity = Vec3::Zero();
+  TimeFunction scale;
+};
+
+struct PressureSpec {
+  Selection selection;  // a face
+  double value = 0;     // Pa, positive pushes into the body
+  TimeFunction scale;
+};
+
+struct MaterialChange {
+  std::optional<double> E, nu, density, un_star, us_star;
+};
+
+struct StageSpec {
+  std::string name;
+  std::optional<double> duration;
+  std::optional<long long> steps;
+  std::optional<double> until_ratio;
+  long long max_steps = 0;
+  long long check_every = 10;
+  std::optional<Vec3> gravity;
+  std::optional<TimeFunction> gravity_scale;
+  std::optional<Damping> damping;
+  std::optional<std::vector<FixSpec>> fixes;
+  std::optional<std::vector<PressureSpec>> pressures;
+  std::map<std::string, MaterialChange> material_changes;
+};
+
+struct MonitorSpec {
+  std::string name;
+  bool at_point = true;
+  Vec3 point = Vec3::Zero();
+  Selection selection;  // averaged monitor
+};
+
+struct OutputSpec {
+  long long history_every = 100;
+  long long snapshot_every = 0;  // steps; 0: a frame at the end of each stage only
+  bool vtk = true;
+  std::vector<MonitorSpec> monitors;
+};
+
+struct CaseSpec {
+  std::string title;
+  LatticeSpec lattice;
+  std::vector<Material> materials;
+  std::vector<Body> bodies;
+  double safety_factor = 0.5;
+  std::optional<double> time_step;
+  std::vector<StageSpec> stages;
+  OutputSpec output;
+  toml::table input;  // the input after --set overrides, for the resolved copy
+};
+
+// Reads and validates a case file, applying overrides ("key.path=value") first.
+CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+CaseSpec parse_case(toml::table input);
+
+// Applies one "a.b[0].c=value" override to a TOML table. The value is parsed as TOML; if it is not
+// valid TOML it is taken as a string.
+void apply_override(toml::table& table, const std::string& assignment);
+
+// Particles a selection picks, in index order. Throws InputError if it picks none.
+std::vector<Index> select(const Model& model, const Selection& s);
+
+// Estimated number of particles of a case (from the bodies' box volumes), used to refuse models that
+// cannot fit in memory before allocating them.
+double estimated_particles(const CaseSpec& c);
+double bytes_per_particle_estimate();
+
+}  // namespace dlsm::io

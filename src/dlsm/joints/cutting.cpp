@@ -1,0 +1,335 @@
+#include "dlsm/joints/cutting.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace dlsm::joints {
+
+namespace {
+
+// A triangle prepared for the tests: vertex D, edges DE and DF, unit normal n^D and twice its area.
+struct Prepared {
+  Vec3 d, de, df, n;
+  double s2;  // |DE x DF| = 2 S^DEF
+};
+
+Prepared prepare(const Triangle& t) {
+  Prepared p{t.a, t.b - t.a, t.c - t.a, Vec3::Zero(), 0.0};
+  const Vec3 cr = p.de.cross(p.df);
+  p.s2 = cr.norm();
+  p.n = cr / p.s2;  // Eq. 12
+  return p;
+}
+
+int sign(double x) { return (x > 0) - (x < 0); }
+
+// The algorithm of Eqs. 13-22 for one bond AB and one prepared, non-degenerate triangle.
+CutTest classify(const Vec3& a, const Vec3& b, const Prepared& t, double zero_tol, double area_tol) {
+  const Vec3 da = a - t.d, db = b - t.d, ab = b - a;
+  double dist_a = t.n.dot(da);  // Eq. 13
+  double dist_b = t.n.dot(db);  // Eq. 14
+  const double tol = zero_tol * ab.norm();
+  if (!std::isfinite(dist_a) || !std::isfinite(dist_b) || !std::isfinite(tol)) return CutTest::kNonFinite;
+  const bool zero_a = std::abs(dist_a) <= tol, zero_b = std::abs(dist_b) <= tol;
+  if (zero_a && zero_b) return CutTest::kOnPlane;
+  if (zero_a) dist_a = 0;
+  if (zero_b) dist_b = 0;
+  // Signs rather than the product d^A d^B, which could underflow to 0 for tiny bonds.
+  const int s = sign(dist_a) * sign(dist_b);
+  if (s > 0) return CutTest::kSameSide;
+  double frac = 0;  // |AC| / |AB|, Eq. 16
+  if (s == 0) {
+    const double dist_m = t.n.dot(0.5 * (da + db));  // Eq. 15, M = (A + B) / 2
+    if (dist_m < 0) return CutTest::kMidpointNegative;
+    frac = zero_a ? 0.0 : 1.0;
+  } else {
+    frac = dist_a / (dist_a - dist_b);
+  }
+  // C relative to D (Eq. 17), for precision far from the origin.
+  const Vec3 dc = da + frac * ab;
+  const Vec3 ec = dc - t.de, fc = dc - t.df, ef = t.df - t.de;
+  const double sum2 = t.de.cross(dc).norm() + ef.cross(ec).norm() + t.df.cross(fc).norm();  // Eqs. 19-21
+  if (sum2 > t.s2 * (1.0 + area_tol)) return CutTest::kOutside;                            // Eq. 22
+  return CutTest::kCut;
+}
+
+constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+
+// Uniform grid over the region where triangles and bonds overlap. Each cell lists, in increasing global order,
+// the triangles whose (padded) bounding box overlaps it and whose (padded) plane passes through it. Any crossing
+// point C of a bond with a triangle lies in a cell that lists the triangle and that the bond's bounding box
+// overlaps, so querying those cells finds every candidate.
+class Grid {
+ public:
+  Grid(const std::vector<Prepared>& tris, const Vec3& lo, const Vec3& hi, double bond_length, double pad)
+      : lo_(lo), pad_(pad) {
+    const Vec3 ext = (hi - lo).cwiseMax(Vec3::Constant(1e-300));
+    constexpr double kMaxCells = 1 << 21;
+    constexpr double kMaxBoxCells = 5e7;  // budget of (triangle bbox x cells) visits when registering
+    double h = std::max(2.0 * bond_length, ext.maxCoeff() / 256.0);
+    for (int iter = 0; iter < 200; ++iter) {
+      set_dims(ext, h);
+      const double cells = static_cast<double>(dims_[0]) * dims_[1] * dims_[2];
+      if (cells > kMaxCells) {
+        h *= 1.01 * std::cbrt(cells / kMaxCells);
+        continue;
+      }
+      double visits = 0;
+      for (const Prepared& t : tris) visits += static_cast<double>(range_count(bbox_lo(t), bbox_hi(t)));
+      if (visits > kMaxBoxCells && cells > 1) {
+        h *= 1.26;  // halves the cell count
+        continue;
+      }
+      break;
+    }
+    // Two passes (count, fill) into compressed rows.
+    const std::size_t ncell = static_cast<std::size_t>(dims_[0]) * dims_[1] * dims_[2];
+    offsets_.assign(ncell + 1, 0);
+    for_each_registration(tris, [&](std::size_t cell, std::int32_t) { ++offsets_[cell + 1]; });
+    for (std::size_t c = 0; c < ncell; ++c) offsets_[c + 1] += offsets_[c];
+    ids_.resize(offsets_[ncell]);
+    std::vector<std::size_t> fill(offsets_.begin(), offsets_.end() - 1);
+    for_each_registration(tris, [&](std::size_t cell, std::int32_t id) { ids_[fill[cell]++] = id; });
+  }
+
+  // First (lowest id) triangle that cuts bond AB, kNone if none.
+  template <class Test>
+  std::int32_t first_cut(const Vec3& a, const Vec3& b, Test&& cuts) const {
+    const Vec3 blo = a.cwiseMin(b) - Vec3::Constant(pad_), bhi = a.cwiseMax(b) + Vec3::Constant(pad_);
+    std::array<int, 3> i0{}, i1{};
+    if (!cell_range(blo, bhi, i0, i1)) return kNone;
+    std::int32_t best = kNone;
+    // Lists are sorted: in each cell stop at the first cut or at the best found so far, so the result is the
+    // global first whichever cell holds it.
+    for (int z = i0[2]; z <= i1[2]; ++z)
+      for (int y = i0[1]; y <= i1[1]; ++y)
+        for (int x = i0[0]; x <= i1[0]; ++x) {
+          const std::size_t c = cell_index(x, y, z);
+          for (std::size_t k = offsets_[c]; k < offsets_[c + 1]; ++k) {
+            const std::int32_t id = ids_[k];
+            if (id >= best) break;
+            if (cuts(id)) {
+              best = id;
+              break;
+            }
+          }
+        }
+    return best;
+  }
+
+ private:
+  void set_dims(const Vec3& ext, double h) {
+    for (int k = 0; k < 3; ++k) {
+      const double n = std::clamp(std::ceil(ext[k] / h), 1.0, 1e6);
+      dims_[k] = static_cast<int>(n);
+      cell_[k] = ext[k] / n;
+    }
+  }
+  Vec3 bbox_lo(const Prepared& t) const {
+    return t.d.cwiseMin(t.d + t.de).cwiseMin(t.d + t.df) - Vec3::Constant(pad_);
+  }
+  Vec3 bbox_hi(const Prepared& t) const {
+    return t.d.cwiseMax(t.d + t.de).cwiseMax(t.d + t.df) + Vec3::Constant(pad_);
+  }
+  // Clamped cell index range of a box; false if the box misses the grid.
+  bool cell_range(const Vec3& blo, const Vec3& bhi, std::array<int, 3>& i0, std::array<int, 3>& i1) const {
+    for (int k = 0; k < 3; ++k) {
+      const double f0 = std::floor((blo[k] - lo_[k]) / cell_[k]);
+      const double f1 = std::floor((bhi[k] - lo_[k]) / cell_[k]);
+      if (!(f1 >= 0) || !(f0 < dims_[k])) return false;  // also rejects NaN
+      i0[k] = static_cast<int>(std::max(f0, 0.0));
+      i1[k] = static_cast<int>(std::min(f1, static_cast<double>(dims_[k] - 1)));
+    }
+    return true;
+  }
+  std::size_t range_count(const Vec3& blo, const Vec3& bhi) const {
+    std::array<int, 3> i0{}, i1{};
+    if (!cell_range(blo, bhi, i0, i1)) return 0;
+    return static_cast<std::size_t>(i1[0] - i0[0] + 1) * (i1[1] - i0[1] + 1) * (i1[2] - i0[2] + 1);
+  }
+  std::size_t cell_index(int x, int y, int z) const {
+    return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
+  }
+  template <class F>
+  void for_each_registration(const std::vector<Prepared>& tris, F&& f) const {
+    const Vec3 half = 0.5 * cell_;
+    for (std::size_t id = 0; id < tris.size(); ++id) {
+      const Prepared& t = tris[id];
+      std::array<int, 3> i0{}, i1{};
+      if (!cell_range(bbox_lo(t), bbox_hi(t), i0, i1)) continue;
+      // Plane-box overlap: |n . (centre - D)| <= projected half extent of the cell (+ pad).
+      const double r = half.dot(t.n.cwiseAbs()) + pad_;
+      for (int z = i0[2]; z <= i1[2]; ++z)
+        for (int y = i0[1]; y <= i1[1]; ++y)
+          for (int x = i0[0]; x <= i1[0]; ++x) {
+            const Vec3 centre = lo_ + Vec3(x + 0.5, y + 0.5, z + 0.5).cwiseProduct(cell_);
+            if (std::abs(t.n.dot(centre - t.d)) <= r) f(cell_index(x, y, z), static_cast<std::int32_t>(id));
+          }
+    }
+  }
+
+  Vec3 lo_;
+  Vec3 cell_ = Vec3::Ones();
+  std::array<int, 3> dims_{1, 1, 1};
+  double pad_;
+  std::vector<std::size_t> offsets_;
+  std::vector<std::int32_t> ids_;
+};
+
+}  // namespace
+
+std::size_t CutResult::bonds_cut() const {
+  return static_cast<std::size_t>(std::count_if(joint.begin(), joint.end(), [](std::int32_t j) { return j >= 0; }));
+}
+
+CutTest test_bond_triangle(const Vec3& a, const Vec3& b, const Triangle& t, const CutOptions& options) {
+  if (is_degenerate(t)) return CutTest::kDegenerateTriangle;
+  return classify(a, b, prepare(t), options.zero_tolerance, options.area_tolerance);
+}
+
+CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, const std::vector<Index>& bj,
+                    const std::vector<JointSurface>& joints, const CutOptions& options) {
+  if (bi.size() != bj.size())
+    throw std::invalid_argument(
+        fmt::format("cut_bonds: bi has {} bonds and bj has {}", bi.size(), bj.size()));
+  const std::size_t nb = bi.size();
+  for (std::size_t e = 0; e < nb; ++e)
+    if (bi[e] < 0 || bj[e] < 0 || static_cast<std::size_t>(bi[e]) >= x0.size() ||
+        static_cast<std::size_t>(bj[e]) >= x0.size())
+      throw std::invalid_argument(fmt::format("cut_bonds: bond {} joins particles {} and {}, but there are {}", e,
+                                              bi[e], bj[e], x0.size()));
+
+  CutResult res;
+  res.joint.assign(nb, -1);
+  res.triangle.assign(nb, -1);
+  res.normal.assign(nb, Vec3::Zero());
+  res.area.assign(nb, 0.0);
+  res.joints.resize(joints.size());
+  res.bonds_per_triangle_count.resize(joints.size());
+
+  // Non-degenerate triangles in (joint, triangle) order; `owner` maps a global id back.
+  std::vector<Prepared> tris;
+  std::vector<std::pair<std::int32_t, std::int32_t>> owner;
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const JointSurface& js = joints[j];
+    CutResult::JointReport& rep = res.joints[j];
+    rep.name = js.name;
+    rep.triangles = js.triangles.size();
+    res.bonds_per_triangle_count[j].assign(js.triangles.size(), 0);
+    for (std::size_t k = 0; k < js.triangles.size(); ++k) {
+      if (is_degenerate(js.triangles[k])) {
+        ++rep.degenerate_triangles;
+        continue;
+      }
+      tris.push_back(prepare(js.triangles[k]));
+      owner.emplace_back(static_cast<std::int32_t>(j), static_cast<std::int32_t>(k));
+      rep.triangle_area += 0.5 * tris.back().s2;
+    }
+    if (rep.degenerate_triangles > 0)
+      res.warnings.push_back(
+          fmt::format("joint '{}': {} degenerate triangles ignored", js.name, rep.degenerate_triangles));
+  }
+  if (tris.size() >= static_cast<std::size_t>(kNone))
+    throw std::invalid_argument(fmt::format("cut_bonds: {} triangles, limit {}", tris.size(), kNone - 1));
+
+  const double zt = options.zero_tolerance, at = options.area_tolerance;
+  std::vector<std::int32_t> first(nb, kNone);
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  const auto nbi = static_cast<std::ptrdiff_t>(nb);
+
+  if (!tris.empty() && nb > 0) {
+    if (!options.use_spatial_index) {
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+      for (std::ptrdiff_t e = 0; e < nbi; ++e) {
+        const Vec3& a = x0[bi[e]];
+        const Vec3& b = x0[bj[e]];
+        for (std::size_t id = 0; id < tris.size(); ++id)
+          if (classify(a, b, tris[id], zt, at) == CutTest::kCut) {
+            first[e] = static_cast<std::int32_t>(id);
+            break;
+          }
+      }
+    } else {
+      // Grid region: triangle bounding box intersected with the bond bounding box, both padded.
+      Vec3 tlo = Vec3::Constant(kInf), thi = Vec3::Constant(-kInf);
+      double longest_edge = 0;
+      for (const Prepared& t : tris) {
+        for (const Vec3& p : {t.d, Vec3(t.d + t.de), Vec3(t.d + t.df)}) {
+          tlo = tlo.cwiseMin(p);
+          thi = thi.cwiseMax(p);
+        }
+        longest_edge = std::max({longest_edge, t.de.norm(), t.df.norm(), (t.df - t.de).norm()});
+      }
+      Vec3 blo = Vec3::Constant(kInf), bhi = Vec3::Constant(-kInf);
+      double length_sum = 0, longest_bond = 0;
+      std::size_t finite_bonds = 0;
+      for (std::size_t e = 0; e < nb; ++e) {
+        const Vec3& a = x0[bi[e]];
+        const Vec3& b = x0[bj[e]];
+        if (!a.allFinite() || !b.allFinite()) continue;
+        blo = blo.cwiseMin(a).cwiseMin(b);
+        bhi = bhi.cwiseMax(a).cwiseMax(b);
+        const double l = (b - a).norm();
+        length_sum += l;
+        longest_bond = std::max(longest_bond, l);
+        ++finite_bonds;
+      }
+      // The pad covers the tolerances: C may sit ~zero_tolerance * |AB| off the plane and an area_tolerance
+      // outside the triangle. 1e-6 of the relevant lengths is far above both and far below any cell.
+      const double scale = std::max(longest_edge + longest_bond, (thi - tlo).norm());
+      const double pad = (1e-6 + 10.0 * std::max(zt, at)) * (longest_edge + longest_bond) + 1e-12 * scale;
+      const Vec3 lo = (tlo.cwiseMax(blo) - Vec3::Constant(pad)).eval();
+      const Vec3 hi = (thi.cwiseMin(bhi) + Vec3::Constant(pad)).eval();
+      if (finite_bonds > 0 && (lo.array() <= hi.array()).all()) {
+        const Grid grid(tris, lo, hi, length_sum / static_cast<double>(finite_bonds), pad);
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+        for (std::ptrdiff_t e = 0; e < nbi; ++e) {
+          const Vec3& a = x0[bi[e]];
+          const Vec3& b = x0[bj[e]];
+          if (!a.allFinite() || !b.allFinite()) continue;
+          first[e] = grid.first_cut(a, b, [&](std::int32_t id) {
+            return classify(a, b, tris[static_cast<std::size_t>(id)], zt, at) == CutTest::kCut;
+          });
+        }
+      }
+    }
+  }
+
+  // n^TC first (serial, hence deterministic), then A^D = S^DEF / n^TC and the oriented normals.
+  std::vector<std::int32_t> ntc(tris.size(), 0);
+  for (std::size_t e = 0; e < nb; ++e)
+    if (first[e] != kNone) ++ntc[static_cast<std::size_t>(first[e])];
+  for (std::size_t id = 0; id < tris.size(); ++id) {
+    const auto [j, k] = owner[id];
+    res.bonds_per_triangle_count[static_cast<std::size_t>(j)][static_cast<std::size_t>(k)] = ntc[id];
+    if (ntc[id] == 0) ++res.joints[static_cast<std::size_t>(j)].triangles_without_bonds;
+  }
+  for (std::size_t e = 0; e < nb; ++e) {
+    if (first[e] == kNone) continue;
+    const auto id = static_cast<std::size_t>(first[e]);
+    const Prepared& t = tris[id];
+    const auto [j, k] = owner[id];
+    res.joint[e] = j;
+    res.triangle[e] = k;
+    // Non-zero: a cut bond is neither on the plane nor parallel to it.
+    const bool forward = t.n.dot(x0[bj[e]] - x0[bi[e]]) > 0;
+    res.normal[e] = forward ? t.n : Vec3(-t.n);
+    res.area[e] = 0.5 * t.s2 / ntc[id];
+    CutResult::JointReport& rep = res.joints[static_cast<std::size_t>(j)];
+    ++rep.bonds_cut;
+    rep.represented_area += res.area[e];
+  }
+  for (const CutResult::JointReport& rep : res.joints)
+    if (rep.bonds_cut == 0)
+      res.warnings.push_back(fmt::format("joint '{}' cuts no bond", rep.name));
+  return res;
+}
+
+}  // namespace dlsm::joints

@@ -1,0 +1,72 @@
+// Cutting of continuum bonds by joint triangles (paper section 2.2, Eqs. 12-23).
+//
+// For a bond AB and a triangle DEF, in this order:
+//   n^D = DE x DF / |DE x DF|,  d^A = n^D . (A - D),  d^B = n^D . (B - D)           (Eqs. 12-14, dot products)
+//   1. d^A = 0 and d^B = 0          -> the bond lies on the plane: not cut
+//   2. d^A d^B > 0                  -> both ends on the same side: not cut
+//   3. d^A d^B = 0 (one end on it)  -> d^M = n^D . (M - D) at the midpoint M; not cut if d^M < 0 (Eq. 15), so
+//                                      that a plane through a layer of particles cuts only the bonds on its
+//                                      positive side (the side n^D points to)
+//   4. d^A d^B < 0                  -> crossing
+//   C = A + AB d^A / (d^A - d^B)                                                     (Eq. 17)
+//   outside iff S^DEC + S^EFC + S^FDC > S^DEF (1 + area_tolerance): C on an edge or a vertex is inside (Eq. 22)
+// "= 0" means |d| <= zero_tolerance * |AB|. A bond is cut by at most one triangle: the first in (joint, triangle)
+// order that cuts it. n^TC counts the bonds each triangle cuts and A^D = S^DEF / n^TC (Eq. 23).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dlsm/core/types.hpp"
+#include "dlsm/joints/geometry.hpp"
+
+namespace dlsm::joints {
+
+struct CutOptions {
+  int threads = 0;                // OpenMP threads, 0 = the OpenMP default; results do not depend on it
+  bool use_spatial_index = true;  // false: every bond against every triangle (reference for tests)
+  double zero_tolerance = 1e-9;   // |d| <= zero_tolerance * |AB| counts as on the plane
+  double area_tolerance = 1e-9;   // relative tolerance of the inside test, Eq. 22
+};
+
+struct CutResult {
+  std::vector<std::int32_t> joint;     // per bond: joint index, -1 if not cut
+  std::vector<std::int32_t> triangle;  // per bond: triangle index within that joint, -1 if not cut
+  std::vector<Vec3> normal;            // per bond: n^D oriented so that n^D . (x0[bj] - x0[bi]) > 0; zero if not cut
+  std::vector<double> area;            // per bond: A^D, 0 if not cut
+  struct JointReport {
+    std::string name;
+    std::size_t triangles = 0;                // triangles of the surface (degenerate ones included)
+    std::size_t bonds_cut = 0;
+    double represented_area = 0;              // sum of A^D over the bonds cut = area of the triangles that cut
+    double triangle_area = 0;                 // area of all non-degenerate triangles of the surface
+    std::size_t degenerate_triangles = 0;     // skipped (see is_degenerate)
+    std::size_t triangles_without_bonds = 0;  // non-degenerate triangles that cut no bond (their area is lost)
+  };
+  std::vector<JointReport> joints;
+  std::vector<std::vector<std::int32_t>> bonds_per_triangle_count;  // n^TC per joint per triangle
+  std::vector<std::string> warnings;                                // e.g. a joint that cuts no bond
+
+  std::size_t bonds_cut() const;
+};
+
+// Cuts the bonds (bi[e], bj[e]) between reference positions x0 by the joints. Throws std::invalid_argument when
+// bi and bj differ in size or an index is outside x0. Bonds with a non-finite end are never cut.
+CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, const std::vector<Index>& bj,
+                    const std::vector<JointSurface>& joints, const CutOptions& options = {});
+
+// The branch of the algorithm a bond AB ends in against one triangle (exposed for tests and diagnostics).
+enum class CutTest {
+  kDegenerateTriangle,  // no normal (see is_degenerate)
+  kNonFinite,           // a non-finite bond end
+  kOnPlane,             // 1.
+  kSameSide,            // 2.
+  kMidpointNegative,    // 3., d^M < 0
+  kOutside,             // crossing point outside the triangle
+  kCut,
+};
+CutTest test_bond_triangle(const Vec3& a, const Vec3& b, const Triangle& t, const CutOptions& options = {});
+
+}  // namespace dlsm::joints

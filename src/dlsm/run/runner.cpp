@@ -1,0 +1,388 @@
+#include "dlsm/run/runner.hpp"
+
+#include <fmt/format.h>
+#include <fmt/os.h>
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "dlsm/core/error.hpp"
+#include "dlsm/core/log.hpp"
+#include <cstring>
+#include <sstream>
+#include "dlsm/io/vtk.hpp"
+#include "dlsm/physics/kernels.hpp"
+#include "dlsm/physics/stiffness.hpp"
+
+namespace dlsm {
+
+namespace fs = std::filesystem;
+using io::CaseSpec;
+using io::Selection;
+using io::StageSpec;
+
+Model build_case_model(const CaseSpec& c) {
+  Model m = build_model(c.lattice, c.materials, c.bodies);
+  log::info("model: {} particles, {} continuum bonds in {} colours, {} bodies", m.particles.size(), m.bonds.size(),
+            m.bonds.colors(), m.bodies.size());
+  return m;
+}
+
+namespace {
+
+// A monitor resolved to particle indices: one particle (nearest to a point) or an averaged set.
+struct Monitor {
+  std::string name;
+  std::vector<Index> particles;
+  Vec3 position = Vec3::Zero();
+};
+
+std::vector<Monitor> resolve_monitors(const Model& m, const CaseSpec& c) {
+  std::vector<Monitor> out;
+  const auto& p = m.particles;
+  for (const auto& ms : c.output.monitors) {
+    Monitor mon;
+    mon.name = ms.name;
+    if (ms.at_point) {
+      Index best = 0;
+      double bd = kInf;
+      for (Index i = 0; i < p.n_owned; ++i) {
+        const double d2 = (p.x0[static_cast<std::size_t>(i)] - ms.point).squaredNorm();
+        if (d2 < bd) {
+          bd = d2;
+          best = i;
+        }
+      }
+      mon.particles = {best};
+      mon.position = p.x0[static_cast<std::size_t>(best)];
+    } else {
+      mon.particles = io::select(m, ms.selection);
+      for (Index i : mon.particles) mon.position += p.x0[static_cast<std::size_t>(i)];
+      mon.position /= double(mon.particles.size());
+    }
+    out.push_back(std::move(mon));
+  }
+  return out;
+}
+
+std::pair<Vec3, Vec3> monitor_values(const Particles& p, const Monitor& mon) {
+  Vec3 u = Vec3::Zero(), v = Vec3::Zero();
+  for (Index i : mon.particles) {
+    u += p.u[static_cast<std::size_t>(i)];
+    v += p.v[static_cast<std::size_t>(i)];
+  }
+  const double n = double(mon.particles.size());
+  return {u / n, v / n};
+}
+
+// Stage conditions after inheritance: what the stage does not set, it keeps from the previous one.
+struct StageState {
+  Vec3 gravity = Vec3::Zero();
+  TimeFunction gravity_scale;
+  Damping damping;
+  std::vector<io::FixSpec> fixes;
+  std::vector<io::PressureSpec> pressures;
+};
+
+Conditions make_conditions(const Model& m, const StageState& s) {
+  Conditions c;
+  c.gravity = s.gravity;
+  c.gravity_scale = s.gravity_scale;
+  c.damping = s.damping;
+  for (const auto& f : s.fixes) c.constraints.push_back({io::select(m, f.selection), f.mask, f.velocity, f.scale});
+  for (const auto& pr : s.pressures) {
+    PointLoads loads;
+    loads.particles = io::select(m, pr.selection);
+    Vec3 outward = Vec3::Zero();
+    outward[pr.selection.axis] = pr.selection.side;
+    // Tributary area: each surface particle carries the area of its lattice cell face.
+    const Vec3 f = -pr.value * m.constants.face_area * outward;
+    loads.force.assign(loads.particles.size(), f);
+    loads.scale = pr.scale;
+    c.loads.push_back(std::move(loads));
+  }
+  return c;
+}
+
+void apply_material_changes(Model& m, const StageSpec& st) {
+  if (st.material_changes.empty()) return;
+  for (auto& mat : m.materials) {
+    auto it = st.material_changes.find(mat.name);
+    if (it == st.material_changes.end()) continue;
+    const auto& ch = it->second;
+    if (ch.E) mat.E = *ch.E;
+    if (ch.nu) mat.nu = *ch.nu;
+    if (ch.density) mat.density = *ch.density;
+    if (ch.un_star) mat.un_star = *ch.un_star;
+    if (ch.us_star) mat.us_star = *ch.us_star;
+  }
+  m.update_materials();
+}
+
+// Writes a file through a temporary name and a rename, so a crash never leaves half a file.
+void write_atomically(const fs::path& file, const std::string& text) {
+  const fs::path tmp = file.string() + ".tmp";
+  {
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    os << text;
+    os.flush();
+    if (!os) throw RuntimeError(fmt::format("cannot write '{}': {}", tmp.string(), std::strerror(errno)));
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  if (ec) throw RuntimeError(fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), file.string(), ec.message()));
+}
+
+toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double dt_stable) {
+  toml::table d;
+  d.insert("particles", static_cast<int64_t>(m.particles.size()));
+  d.insert("continuum_bonds", static_cast<int64_t>(m.bonds.size()));
+  d.insert("bond_colours", static_cast<int64_t>(m.bonds.colors()));
+  d.insert("time_step", dt);
+  d.insert("stable_time_step_estimate", dt_stable / c.safety_factor);
+  d.insert("lattice_alpha", m.constants.alpha);
+  d.insert("particle_volume", m.constants.volume);
+  toml::table mats;
+  for (const auto& mat : m.materials) {
+    const auto k = spring_stiffness(mat.E, mat.nu, m.constants.alpha);
+    mats.insert(mat.name, toml::table{{"kn", k.kn}, {"ks", k.ks}, {"particle_mass", mat.density * m.constants.volume}});
+  }
+  d.insert("materials", std::move(mats));
+  toml::table bodies;
+  for (const auto& b : m.bodies) bodies.insert(b.name, toml::table{{"particles", static_cast<int64_t>(b.count)}});
+  d.insert("bodies", std::move(bodies));
+  return d;
+}
+
+class Outputs {
+ public:
+  Outputs(const fs::path& dir, const CaseSpec& c, const Model& m, std::vector<Monitor> monitors)
+      : dir_(dir), case_(c), monitors_(std::move(monitors)), pvd_(dir / "particles.pvd") {
+    history_.open(dir / "history.csv", std::ios::trunc);
+    if (!history_) throw RuntimeError(fmt::format("cannot create '{}': {}", (dir / "history.csv").string(), std::strerror(errno)));
+    history_ << "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_bonds";
+    for (const auto& mon : monitors_)
+      for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz"}) history_ << ',' << mon.name << '.' << f;
+    history_ << '\n';
+    broken_.open(dir / "broken_bonds.csv", std::ios::trunc);
+    broken_ << "step,time,x,y,z,mode,kind\n";
+    if (c.output.vtk) fs::create_directories(dir / "vtk");
+    (void)m;
+  }
+
+  void history_row(const Solver& s, const std::string& stage, const Metrics& mt) {
+    const auto& p = s.model().particles;
+    history_ << fmt::format("{},{:.10g},{},{:.10g},{:.10g},{:.6g},{}", s.steps(), s.time(), stage, mt.kinetic_energy,
+                            mt.strain_energy, mt.unbalanced_ratio, mt.broken_bonds);
+    for (const auto& mon : monitors_) {
+      const auto [u, v] = monitor_values(p, mon);
+      history_ << fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", u.x(), u.y(), u.z(), v.x(), v.y(), v.z());
+    }
+    history_ << '\n';
+  }
+
+  void broken(const Solver& s) {
+    const auto& m = s.model();
+    for (const auto& b : s.last_broken()) {
+      const Vec3 x = 0.5 * (m.particles.x0[static_cast<std::size_t>(m.bonds.i[b.bond])] +
+                            m.particles.x0[static_cast<std::size_t>(m.bonds.j[b.bond])]);
+      broken_ << fmt::format("{},{:.10g},{:.6g},{:.6g},{:.6g},{},continuum\n", b.step, b.time, x.x(), x.y(), x.z(),
+                             b.mode == kBrokenTension ? "tension" : "shear");
+    }
+  }
+
+  void flush() {
+    history_.flush();
+    broken_.flush();
+    if (!history_ || !broken_) throw RuntimeError(fmt::format("cannot write histories in '{}' (disk full?)", dir_.string()));
+  }
+
+  void snapshot(Solver& s) {
+    if (!case_.output.vtk) return;
+    auto& m = s.model();
+    const auto& p = m.particles;
+    compute_strain(m.particles, m.bonds);
+    std::vector<Vec3> pos(p.x0.size());
+    for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = p.x0[i] + p.u[i];
+    std::vector<std::int32_t> body(p.body.begin(), p.body.end());
+    const std::string name = fmt::format("particles_{:06d}.vtu", frame_++);
+    io::write_points_vtu(dir_ / "vtk" / name, pos,
+                         {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
+                          io::tensor_array("stress", particle_stress(p, m.bonds, m.laws)),
+                          io::tensor_array("strain", p.strain), io::int32_array("body", body),
+                          io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
+    pvd_.add(s.time(), "vtk/" + name);
+  }
+
+  const std::vector<Monitor>& monitors() const { return monitors_; }
+
+ private:
+  fs::path dir_;
+  const CaseSpec& case_;
+  std::vector<Monitor> monitors_;
+  std::ofstream history_, broken_;
+  io::PvdSeries pvd_;
+  int frame_ = 0;
+};
+
+std::string format_reason(const char* r) { return r; }
+
+}  // namespace
+
+RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+
+  Model model = build_case_model(c);
+  const double dt_stable = stable_time_step(model, c.safety_factor);
+  double dt = dt_stable;
+  if (c.time_step) {
+    if (*c.time_step > dt_stable / c.safety_factor)
+      log::warn("solver.time_step = {} exceeds the stable estimate {}; the run may become unstable", *c.time_step,
+                dt_stable / c.safety_factor);
+    dt = *c.time_step;
+  }
+  if (!(dt > 0) || !std::isfinite(dt)) throw InputError("the model has no bonds: no stable time step can be computed");
+
+  // Resolve every selection before anything is written, so bad input stops the run cleanly.
+  std::vector<Monitor> monitors = resolve_monitors(model, c);
+  {
+    StageState s;
+    for (const auto& st : c.stages) {
+      if (st.fixes) s.fixes = *st.fixes;
+      if (st.pressures) s.pressures = *st.pressures;
+      (void)make_conditions(model, s);
+    }
+  }
+
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec || !fs::is_directory(opt.out_dir))
+    throw RuntimeError(fmt::format("cannot create output directory '{}': {}", opt.out_dir.string(),
+                                   ec ? ec.message() : "not a directory"));
+  {
+    toml::table resolved = c.input;
+    resolved.insert_or_assign("derived", derived_table(model, c, dt, dt_stable));
+    std::ostringstream os;
+    os << "# Resolved input of this run: the case file after --set overrides, with derived values.\n" << resolved << '\n';
+    write_atomically(opt.out_dir / "resolved.toml", os.str());
+  }
+  log::info("time step {:.4g} s (safety factor {}), results in {}", dt, c.safety_factor, opt.out_dir.string());
+
+  Solver solver(model, dt);
+  Outputs out(opt.out_dir, c, model, std::move(monitors));
+  RunResult result{"completed", "", 0, 0};
+  nlohmann::json stages_json = nlohmann::json::array();
+  StageState state;
+  const double blowup = 10.0 * model.diagonal();
+  Metrics last{};
+  auto last_progress = -1.0;
+
+  out.history_row(solver, c.stages.front().name, solver.metrics());
+  for (std::size_t si = 0; si < c.stages.size() && result.status == "completed"; ++si) {
+    const StageSpec& st = c.stages[si];
+    if (st.gravity) state.gravity = *st.gravity;
+    if (st.gravity_scale) state.gravity_scale = *st.gravity_scale;
+    if (st.damping) state.damping = *st.damping;
+    if (st.fixes) state.fixes = *st.fixes;
+    if (st.pressures) state.pressures = *st.pressures;
+    apply_material_changes(model, st);
+    solver.set_conditions(make_conditions(model, state));
+
+    long long planned = -1;
+    if (st.steps) planned = *st.steps;
+    if (st.duration) {
+      const long long by_time = static_cast<long long>(std::ceil(*st.duration / dt - 1e-9));
+      planned = planned < 0 ? by_time : std::min(planned, by_time);
+    }
+    const long long limit = planned >= 0 ? planned : st.max_steps;
+    std::string end = planned >= 0 ? (st.steps && (!st.duration || planned == *st.steps) ? "steps" : "duration") : "max_steps";
+    long long k = 0;
+    double ratio = 1.0;
+    while (k < limit) {
+      const bool check = ((k + 1) % st.check_every == 0) || ((solver.steps() + 1) % c.output.history_every == 0);
+      solver.step(check);
+      ++k;
+      out.broken(solver);
+      if (check) {
+        last = solver.metrics();
+        ratio = last.unbalanced_ratio;
+        if (!last.finite || !(last.max_displacement < blowup)) {
+          result.status = "unstable";
+          result.message = fmt::format(
+              "stage '{}' became unstable at step {} (t = {:.6g} s): {}; outputs up to this step are kept. "
+              "Try a smaller solver.safety_factor (now {}) or check the material values",
+              st.name, solver.steps(), solver.time(),
+              !last.finite ? "non-finite energy (NaN)" : fmt::format("displacement {:.3g} m exceeds 10 x the model size", last.max_displacement),
+              c.safety_factor);
+          break;
+        }
+        if (solver.steps() % c.output.history_every == 0) out.history_row(solver, st.name, last);
+        if (st.until_ratio && ratio < *st.until_ratio) {
+          end = "until_ratio";
+          break;
+        }
+      }
+      if (c.output.snapshot_every > 0 && solver.steps() % c.output.snapshot_every == 0) out.snapshot(solver);
+      if (opt.progress && (elapsed() - last_progress > 0.2)) {
+        last_progress = elapsed();
+        opt.progress({st.name, int(si), int(c.stages.size()), k, planned, ratio, st.until_ratio.value_or(0.0),
+                      solver.time(), elapsed(), false});
+      }
+      if (opt.stop && opt.stop->load()) {
+        result.status = "interrupted";
+        result.message = fmt::format("interrupted in stage '{}' at step {}", st.name, solver.steps());
+        break;
+      }
+    }
+    if (end == "max_steps")
+      log::warn("stage '{}' reached max_steps = {} before the unbalanced ratio fell below {} (now {:.3g})", st.name,
+                st.max_steps, st.until_ratio.value_or(0.0), ratio);
+    last = solver.metrics();
+    out.history_row(solver, st.name, last);
+    if (result.status != "unstable") out.snapshot(solver);
+    out.flush();
+    if (opt.progress)
+      opt.progress({st.name, int(si), int(c.stages.size()), k, planned, last.unbalanced_ratio,
+                    st.until_ratio.value_or(0.0), solver.time(), elapsed(), true});
+    stages_json.push_back({{"name", st.name}, {"steps", k}, {"end", result.status == "completed" ? end : result.status},
+                           {"time", solver.time()}, {"unbalanced_ratio", last.unbalanced_ratio}});
+  }
+
+  result.steps = solver.steps();
+  result.time = solver.time();
+  nlohmann::json mons = nlohmann::json::object();
+  for (const auto& mon : out.monitors()) {
+    const auto [u, v] = monitor_values(model.particles, mon);
+    mons[mon.name] = {{"particles", mon.particles.size()},
+                      {"position", {mon.position.x(), mon.position.y(), mon.position.z()}},
+                      {"ux", u.x()}, {"uy", u.y()}, {"uz", u.z()}, {"vx", v.x()}, {"vy", v.y()}, {"vz", v.z()},
+                      {"u", u.norm()}};
+  }
+  nlohmann::json summary = {
+      {"title", c.title},
+      {"status", result.status},
+      {"message", result.message},
+      {"particles", model.particles.size()},
+      {"continuum_bonds", model.bonds.size()},
+      {"time_step", dt},
+      {"steps", result.steps},
+      {"time", result.time},
+      {"wall_seconds", elapsed()},
+      {"stages", stages_json},
+      {"monitors", mons},
+      {"global",
+       {{"kinetic_energy", last.kinetic_energy},
+        {"strain_energy", last.strain_energy},
+        {"unbalanced_ratio", last.unbalanced_ratio},
+        {"broken_bonds", last.broken_bonds},
+        {"max_displacement", last.max_displacement}}}};
+  // NaN is not JSON: an unstable run reports null for non-finite values.
+  write_atomically(opt.out_dir / "summary.json", summary.dump(2) + "\n");
+  (void)format_reason;
+  return result;
+}
+
+}  // namespace dlsm

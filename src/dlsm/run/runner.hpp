@@ -1,0 +1,47 @@
+// Runs a case: builds the model, runs its stages in sequence and writes every output.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "dlsm/io/case.hpp"
+
+namespace dlsm {
+
+struct ProgressInfo {
+  std::string stage;
+  int stage_index = 0;         // 0-based
+  int stage_count = 0;
+  long long stage_step = 0;
+  long long stage_steps_planned = -1;  // -1 when the stage ends on the unbalanced-force ratio
+  double ratio = 0;
+  double target_ratio = 0;
+  double time = 0;
+  double elapsed_seconds = 0;  // wall time since the run started
+  bool stage_done = false;
+};
+
+struct RunOptions {
+  std::filesystem::path out_dir = "results";
+  std::function<void(const ProgressInfo&)> progress;  // called a few times per second at most
+  const std::atomic<bool>* stop = nullptr;           // set asynchronously to stop after the current step
+};
+
+struct RunResult {
+  std::string status;  // "completed", "unstable", "interrupted"
+  std::string message;
+  long long steps = 0;
+  double time = 0;
+};
+
+// Builds the model of a validated case (refusing non-physical geometry) and reports derived values.
+Model build_case_model(const io::CaseSpec& c);
+
+// Runs every stage of the case. Throws InputError for bad input found while building (e.g. a
+// selection with no particles) before any step runs; returns status "unstable" if the run blew up,
+// after writing all outputs up to that point.
+RunResult run_case(const io::CaseSpec& c, const RunOptions& options);
+
+}  // namespace dlsm
