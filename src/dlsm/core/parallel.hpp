@@ -10,13 +10,15 @@
 namespace dlsm {
 
 inline constexpr std::size_t kReduceChunk = 4096;
+// Below this many items a loop runs on one thread: the fork/join would cost more than the work.
+inline constexpr std::size_t kParallelMin = 2048;
 
 // Deterministic sum of term(i) for i in [0, n).
 template <class Term>
 double deterministic_sum(std::size_t n, Term term) {
   const std::size_t chunks = (n + kReduceChunk - 1) / kReduceChunk;
   std::vector<double> partial(chunks, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (chunks > 1)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t end = (c + 1) * kReduceChunk < n ? (c + 1) * kReduceChunk : n;
     double s = 0.0;
@@ -32,7 +34,7 @@ double deterministic_sum(std::size_t n, Term term) {
 template <class Term>
 double parallel_max(std::size_t n, Term term) {
   double m = 0.0;
-#pragma omp parallel for reduction(max : m) schedule(static)
+#pragma omp parallel for reduction(max : m) schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double t = term(i);
     if (t > m) m = t;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
 
@@ -11,6 +12,9 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using Index = std::int32_t;       // local particle / bond index (owned + ghost)
 using GlobalId = std::int64_t;    // stable id across runs and ranks
+
+// Forces inlining of the small functions of the bond loops (GCC at -O2 does not always inline them).
+#define DLSM_INLINE inline __attribute__((always_inline))
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -27,14 +31,14 @@ struct Sym3 {
     m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
     return m;
   }
-  Vec3 operator*(const Vec3& v) const {
+  DLSM_INLINE Vec3 operator*(const Vec3& v) const {
     return {xx * v.x() + xy * v.y() + xz * v.z(), xy * v.x() + yy * v.y() + yz * v.z(),
             xz * v.x() + yz * v.y() + zz * v.z()};
   }
   double trace() const { return xx + yy + zz; }
 };
 
-inline Sym3 mean(const Sym3& a, const Sym3& b) {
+DLSM_INLINE Sym3 mean(const Sym3& a, const Sym3& b) {
   return {0.5 * (a.xx + b.xx), 0.5 * (a.yy + b.yy), 0.5 * (a.zz + b.zz),
           0.5 * (a.yz + b.yz), 0.5 * (a.xz + b.xz), 0.5 * (a.xy + b.xy)};
 }

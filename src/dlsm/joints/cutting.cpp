@@ -1,5 +1,6 @@
 #include "dlsm/joints/cutting.hpp"
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -7,8 +8,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace dlsm::joints {
 
@@ -28,7 +27,9 @@ Prepared prepare(const Triangle& t) {
   return p;
 }
 
-int sign(double x) { return (x > 0) - (x < 0); }
+int sign(double x) {
+  return (x > 0) - (x < 0);
+}
 
 // The algorithm of Eqs. 13-22 for one bond AB and one prepared, non-degenerate triangle.
 CutTest classify(const Vec3& a, const Vec3& b, const Prepared& t, double zero_tol, double area_tol) {
@@ -56,16 +57,16 @@ CutTest classify(const Vec3& a, const Vec3& b, const Prepared& t, double zero_to
   const Vec3 dc = da + frac * ab;
   const Vec3 ec = dc - t.de, fc = dc - t.df, ef = t.df - t.de;
   const double sum2 = t.de.cross(dc).norm() + ef.cross(ec).norm() + t.df.cross(fc).norm();  // Eqs. 19-21
-  if (sum2 > t.s2 * (1.0 + area_tol)) return CutTest::kOutside;                            // Eq. 22
+  if (sum2 > t.s2 * (1.0 + area_tol)) return CutTest::kOutside;                             // Eq. 22
   return CutTest::kCut;
 }
 
 constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
 
-// Uniform grid over the region where triangles and bonds overlap. Each cell lists, in increasing global order,
-// the triangles whose (padded) bounding box overlaps it and whose (padded) plane passes through it. Any crossing
-// point C of a bond with a triangle lies in a cell that lists the triangle and that the bond's bounding box
-// overlaps, so querying those cells finds every candidate.
+// Uniform grid over the region where triangles and bonds overlap. Each cell lists, in increasing global
+// order, the triangles whose (padded) bounding box overlaps it and whose (padded) plane passes through it.
+// Any crossing point C of a bond with a triangle lies in a cell that lists the triangle and that the bond's
+// bounding box overlaps, so querying those cells finds every candidate.
 class Grid {
  public:
   Grid(const std::vector<Prepared>& tris, const Vec3& lo, const Vec3& hi, double bond_length, double pad)
@@ -186,7 +187,8 @@ class Grid {
 }  // namespace
 
 std::size_t CutResult::bonds_cut() const {
-  return static_cast<std::size_t>(std::count_if(joint.begin(), joint.end(), [](std::int32_t j) { return j >= 0; }));
+  return static_cast<std::size_t>(
+      std::count_if(joint.begin(), joint.end(), [](std::int32_t j) { return j >= 0; }));
 }
 
 CutTest test_bond_triangle(const Vec3& a, const Vec3& b, const Triangle& t, const CutOptions& options) {
@@ -203,8 +205,8 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
   for (std::size_t e = 0; e < nb; ++e)
     if (bi[e] < 0 || bj[e] < 0 || static_cast<std::size_t>(bi[e]) >= x0.size() ||
         static_cast<std::size_t>(bj[e]) >= x0.size())
-      throw std::invalid_argument(fmt::format("cut_bonds: bond {} joins particles {} and {}, but there are {}", e,
-                                              bi[e], bj[e], x0.size()));
+      throw std::invalid_argument(fmt::format(
+          "cut_bonds: bond {} joins particles {} and {}, but there are {}", e, bi[e], bj[e], x0.size()));
 
   CutResult res;
   res.joint.assign(nb, -1);
@@ -327,8 +329,7 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
     rep.represented_area += res.area[e];
   }
   for (const CutResult::JointReport& rep : res.joints)
-    if (rep.bonds_cut == 0)
-      res.warnings.push_back(fmt::format("joint '{}' cuts no bond", rep.name));
+    if (rep.bonds_cut == 0) res.warnings.push_back(fmt::format("joint '{}' cuts no bond", rep.name));
   return res;
 }
 

@@ -1,7 +1,7 @@
 // Cutting of continuum bonds by joint triangles (paper section 2.2, Eqs. 12-23).
 //
 // For a bond AB and a triangle DEF, in this order:
-//   n^D = DE x DF / |DE x DF|,  d^A = n^D . (A - D),  d^B = n^D . (B - D)           (Eqs. 12-14, dot products)
+//   n^D = DE x DF / |DE x DF|,  d^A = n^D . (A - D),  d^B = n^D . (B - D)     (Eqs. 12-14, dot products)
 //   1. d^A = 0 and d^B = 0          -> the bond lies on the plane: not cut
 //   2. d^A d^B > 0                  -> both ends on the same side: not cut
 //   3. d^A d^B = 0 (one end on it)  -> d^M = n^D . (M - D) at the midpoint M; not cut if d^M < 0 (Eq. 15), so
@@ -9,9 +9,10 @@
 //                                      positive side (the side n^D points to)
 //   4. d^A d^B < 0                  -> crossing
 //   C = A + AB d^A / (d^A - d^B)                                                     (Eq. 17)
-//   outside iff S^DEC + S^EFC + S^FDC > S^DEF (1 + area_tolerance): C on an edge or a vertex is inside (Eq. 22)
-// "= 0" means |d| <= zero_tolerance * |AB|. A bond is cut by at most one triangle: the first in (joint, triangle)
-// order that cuts it. n^TC counts the bonds each triangle cuts and A^D = S^DEF / n^TC (Eq. 23).
+//   outside iff S^DEC + S^EFC + S^FDC > S^DEF (1 + area_tolerance), Eq. 22: C on an edge or a vertex is
+//   inside
+// "= 0" means |d| <= zero_tolerance * |AB|. A bond is cut by at most one triangle: the first in (joint,
+// triangle) order that cuts it. n^TC counts the bonds each triangle cuts and A^D = S^DEF / n^TC (Eq. 23).
 #pragma once
 
 #include <cstddef>
@@ -34,16 +35,17 @@ struct CutOptions {
 struct CutResult {
   std::vector<std::int32_t> joint;     // per bond: joint index, -1 if not cut
   std::vector<std::int32_t> triangle;  // per bond: triangle index within that joint, -1 if not cut
-  std::vector<Vec3> normal;            // per bond: n^D oriented so that n^D . (x0[bj] - x0[bi]) > 0; zero if not cut
-  std::vector<double> area;            // per bond: A^D, 0 if not cut
+  std::vector<Vec3> normal;  // per bond: n^D oriented so that n^D . (x0[bj] - x0[bi]) > 0; zero if not cut
+  std::vector<double> area;  // per bond: A^D, 0 if not cut
   struct JointReport {
     std::string name;
-    std::size_t triangles = 0;                // triangles of the surface (degenerate ones included)
+    std::size_t triangles = 0;  // triangles of the surface (degenerate ones included)
     std::size_t bonds_cut = 0;
-    double represented_area = 0;              // sum of A^D over the bonds cut = area of the triangles that cut
-    double triangle_area = 0;                 // area of all non-degenerate triangles of the surface
-    std::size_t degenerate_triangles = 0;     // skipped (see is_degenerate)
-    std::size_t triangles_without_bonds = 0;  // non-degenerate triangles that cut no bond (their area is lost)
+    double represented_area = 0;           // sum of A^D over the bonds cut = area of the triangles that cut
+    double triangle_area = 0;              // area of all non-degenerate triangles of the surface
+    std::size_t degenerate_triangles = 0;  // skipped (see is_degenerate)
+    // Non-degenerate triangles that cut no bond: their area is lost (triangles much smaller than d^2).
+    std::size_t triangles_without_bonds = 0;
   };
   std::vector<JointReport> joints;
   std::vector<std::vector<std::int32_t>> bonds_per_triangle_count;  // n^TC per joint per triangle
@@ -52,8 +54,8 @@ struct CutResult {
   std::size_t bonds_cut() const;
 };
 
-// Cuts the bonds (bi[e], bj[e]) between reference positions x0 by the joints. Throws std::invalid_argument when
-// bi and bj differ in size or an index is outside x0. Bonds with a non-finite end are never cut.
+// Cuts the bonds (bi[e], bj[e]) between reference positions x0 by the joints. Throws std::invalid_argument
+// when bi and bj differ in size or an index is outside x0. Bonds with a non-finite end are never cut.
 CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, const std::vector<Index>& bj,
                     const std::vector<JointSurface>& joints, const CutOptions& options = {});
 

@@ -1,12 +1,12 @@
 #include "dlsm/joints/geometry.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 namespace dlsm::joints {
 
@@ -18,13 +18,16 @@ constexpr double kDegenerateRatio = 1e-12;  // area / (longest edge)^2 below whi
 constexpr std::size_t kMaxPlanes = 1'000'000;
 constexpr std::size_t kMaxRefined = 10'000'000;
 
-bool finite(const Vec3& p) { return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z()); }
+bool finite(const Vec3& p) {
+  return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
+}
 
 void check_box(const Vec3& lo, const Vec3& hi, const char* who) {
   if (!finite(lo) || !finite(hi) || !(lo.array() < hi.array()).all())
-    throw std::invalid_argument(fmt::format("{}: the box needs finite corners with lo < hi on every axis, got "
-                                            "lo = ({}, {}, {}), hi = ({}, {}, {})",
-                                            who, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
+    throw std::invalid_argument(
+        fmt::format("{}: the box needs finite corners with lo < hi on every axis, got "
+                    "lo = ({}, {}, {}), hi = ({}, {}, {})",
+                    who, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
 }
 
 // Orthonormal in-plane basis (u, v) with u x v = n.
@@ -84,8 +87,8 @@ Vec3 vector_area(const Polygon& poly) {
   return 0.5 * s;
 }
 
-// Triangulates a convex polygon: a triangle is returned as is, larger polygons are fanned from `centre` (a point
-// inside, e.g. the vertex centroid) so that no sliver fans out of one vertex. Keeps the orientation.
+// Triangulates a convex polygon: a triangle is returned as is, larger polygons are fanned from `centre` (a
+// point inside, e.g. the vertex centroid) so that no sliver fans out of one vertex. Keeps the orientation.
 void triangulate_convex(const Polygon& poly, const Vec3& centre, std::vector<Triangle>& out) {
   if (poly.size() < 3) return;
   if (poly.size() == 3) {
@@ -130,8 +133,8 @@ bool in_triangle(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen
 }
 
 // Ear clipping of a simple counter-clockwise 2-D polygon; returns index triples. O(n^2) for typical polygons.
-// Never loops forever: when no strict ear is found (self-intersection, rounding) the first convex corner, else
-// the first corner, is cut.
+// Never loops forever: when no strict ear is found (self-intersection, rounding) the first convex corner,
+// else the first corner, is cut.
 std::vector<std::array<std::size_t, 3>> ear_clip(const std::vector<Eigen::Vector2d>& p) {
   std::vector<std::size_t> idx(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) idx[i] = i;
@@ -169,18 +172,22 @@ Vec3 normal_from_dip(double dip_deg, double dip_direction_deg) {
   return {std::sin(d) * std::sin(a), std::sin(d) * std::cos(a), std::cos(d)};
 }
 
-double triangle_area(const Triangle& t) { return 0.5 * (t.b - t.a).cross(t.c - t.a).norm(); }
+double triangle_area(const Triangle& t) {
+  return 0.5 * (t.b - t.a).cross(t.c - t.a).norm();
+}
 
 bool is_degenerate(const Triangle& t) {
   if (!finite(t.a) || !finite(t.b) || !finite(t.c)) return true;
-  const double l2 = std::max({(t.b - t.a).squaredNorm(), (t.c - t.b).squaredNorm(), (t.a - t.c).squaredNorm()});
+  const double l2 =
+      std::max({(t.b - t.a).squaredNorm(), (t.c - t.b).squaredNorm(), (t.a - t.c).squaredNorm()});
   const double area = triangle_area(t);
   // `!(area > ...)` also catches an area that overflowed to infinity or NaN.
   return !(area > kDegenerateRatio * l2) || !std::isfinite(area);
 }
 
 std::size_t drop_degenerate(std::vector<Triangle>& tris) {
-  const auto it = std::remove_if(tris.begin(), tris.end(), [](const Triangle& t) { return is_degenerate(t); });
+  const auto it =
+      std::remove_if(tris.begin(), tris.end(), [](const Triangle& t) { return is_degenerate(t); });
   const auto dropped = static_cast<std::size_t>(tris.end() - it);
   tris.erase(it, tris.end());
   return dropped;
@@ -212,8 +219,9 @@ std::vector<Triangle> plane_in_box(double dip_deg, double dipdir_deg, const Vec3
   const double half_diag = 0.5 * (hi - lo).norm();
   const double dist = n.dot(box_centre - point);
   if (std::abs(dist) > half_diag) return {};
-  // Every point of plane-and-box lies within half_diag of the box centre, hence of its projection c on the plane:
-  // a square of half side 2 * half_diag around c covers it, and clipping the square by the box gives the polygon.
+  // Every point of plane-and-box lies within half_diag of the box centre, hence of its projection c on the
+  // plane: a square of half side 2 * half_diag around c covers it, and clipping the square by the box gives
+  // the polygon.
   const Vec3 c = box_centre - dist * n;
   Vec3 u = Vec3::Zero(), v = Vec3::Zero();
   plane_basis(n, u, v);
@@ -227,8 +235,8 @@ std::vector<Triangle> plane_in_box(double dip_deg, double dipdir_deg, const Vec3
   return tris;
 }
 
-std::vector<Triangle> disc(double dip_deg, double dipdir_deg, const Vec3& centre, double radius, const Vec3& lo,
-                           const Vec3& hi, int segments) {
+std::vector<Triangle> disc(double dip_deg, double dipdir_deg, const Vec3& centre, double radius,
+                           const Vec3& lo, const Vec3& hi, int segments) {
   check_box(lo, hi, "disc");
   if (segments < 3 || segments > 1'000'000)
     throw std::invalid_argument(fmt::format("disc: segments must be in [3, 10^6], got {}", segments));
@@ -298,11 +306,11 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
                                     const JointSetOptions& options) {
   check_box(lo, hi, "joint_set");
   if (!(spacing > 0) || !std::isfinite(spacing))
-    throw std::invalid_argument(fmt::format("joint_set '{}': spacing must be positive and finite, got {}",
-                                            base_name, spacing));
+    throw std::invalid_argument(
+        fmt::format("joint_set '{}': spacing must be positive and finite, got {}", base_name, spacing));
   if (!std::isfinite(dip_deg) || !std::isfinite(dipdir_deg) || !finite(point))
-    throw std::invalid_argument(fmt::format("joint_set '{}': dip, dip direction and point must be finite",
-                                            base_name));
+    throw std::invalid_argument(
+        fmt::format("joint_set '{}': dip, dip direction and point must be finite", base_name));
   const Vec3 n = normal_from_dip(dip_deg, dipdir_deg);
   double smin = std::numeric_limits<double>::infinity(), smax = -smin;
   for (int c = 0; c < 8; ++c) {
@@ -318,8 +326,9 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
   const double k_lo = std::ceil(lower / spacing);
   const double k_hi = std::floor(upper / spacing);
   if (k_hi - k_lo + 1 > static_cast<double>(kMaxPlanes))
-    throw std::invalid_argument(fmt::format("joint_set '{}': spacing {} gives {} planes in the box (limit {})",
-                                            base_name, spacing, k_hi - k_lo + 1, kMaxPlanes));
+    throw std::invalid_argument(
+        fmt::format("joint_set '{}': spacing {} gives {} planes in the box (limit {})", base_name, spacing,
+                    k_hi - k_lo + 1, kMaxPlanes));
   // Planes that merely touch a face, an edge or a corner of the box cut nothing inside it.
   const double touch = 1e-9 * (hi - lo).norm();
   for (double k = k_lo; k <= k_hi; k += 1.0) {
@@ -335,7 +344,8 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
 
 std::vector<Triangle> refine(const std::vector<Triangle>& tris, double max_edge) {
   if (!(max_edge > 0) || !std::isfinite(max_edge))
-    throw std::invalid_argument(fmt::format("refine: max_edge must be positive and finite, got {}", max_edge));
+    throw std::invalid_argument(
+        fmt::format("refine: max_edge must be positive and finite, got {}", max_edge));
   std::vector<Triangle> out;
   for (const Triangle& t : tris) {
     const double l = std::sqrt(

@@ -41,28 +41,28 @@ std::size_t drop_degenerate(std::vector<Triangle>& tris);
 // Sum of the triangle areas.
 double total_area(const std::vector<Triangle>& tris);
 
-// Area of the part of the surface inside the closed box [lo, hi] (each triangle clipped by Sutherland-Hodgman):
-// the joint's true area inside the model.
+// Area of the part of the surface inside the closed box [lo, hi] (each triangle clipped by
+// Sutherland-Hodgman): the joint's true area inside the model.
 double area_inside_box(const std::vector<Triangle>& tris, const Vec3& lo, const Vec3& hi);
 
-// (a) The infinite plane (dip, dip direction) through `point`, clipped by the box [lo, hi] into a convex polygon
-// and fan-triangulated from the polygon's vertex centroid. Triangles are oriented along the upward normal
-// normal_from_dip(...). Empty if the plane misses the box (or only touches an edge or a corner).
+// (a) The infinite plane (dip, dip direction) through `point`, clipped by the box [lo, hi] into a convex
+// polygon and fan-triangulated from the polygon's vertex centroid. Triangles are oriented along the upward
+// normal normal_from_dip(...). Empty if the plane misses the box (or only touches an edge or a corner).
 std::vector<Triangle> plane_in_box(double dip_deg, double dipdir_deg, const Vec3& point, const Vec3& lo,
                                    const Vec3& hi);
 
 // (b) A finite disc: the regular polygon with `segments` sides (>= 3) inscribed in the circle of `radius`
-// around `centre` (its area is (segments/2) r^2 sin(2 pi/segments), 0.16 % below pi r^2 for 64 sides), clipped
-// by the box. Oriented along the upward normal. Throws std::invalid_argument for segments < 3 or a radius that
-// is not positive and finite.
-std::vector<Triangle> disc(double dip_deg, double dipdir_deg, const Vec3& centre, double radius, const Vec3& lo,
-                           const Vec3& hi, int segments = 64);
+// around `centre` (its area is (segments/2) r^2 sin(2 pi/segments), 0.16 % below pi r^2 for 64 sides),
+// clipped by the box. Oriented along the upward normal. Throws std::invalid_argument for segments < 3 or a
+// radius that is not positive and finite.
+std::vector<Triangle> disc(double dip_deg, double dipdir_deg, const Vec3& centre, double radius,
+                           const Vec3& lo, const Vec3& hi, int segments = 64);
 
 // (b) A planar polygon given by its vertices (convex or not; no self-intersections), clipped by the box.
 // Convex polygons are clipped then fan-triangulated, others are ear-clipped then each ear is clipped.
 // Triangles keep the orientation of the vertex order (right-hand rule). Vertices off the best-fit plane are
-// kept as given (the polygon is triangulated in its projection on that plane). Throws std::invalid_argument for
-// fewer than 3 vertices or non-finite coordinates.
+// kept as given (the polygon is triangulated in its projection on that plane). Throws std::invalid_argument
+// for fewer than 3 vertices or non-finite coordinates.
 std::vector<Triangle> polygon(const std::vector<Vec3>& vertices, const Vec3& lo, const Vec3& hi);
 
 // (c) Limits of a joint set. Offsets are signed distances along the upward normal from `point`; planes lie at
@@ -73,17 +73,17 @@ struct JointSetOptions {
   int max_count = 0;  // > 0: keep only the first max_count planes (in increasing offset)
 };
 
-// (c) A joint set: parallel planes through `point` + k * spacing * n covering the box (planes that only touch the
-// box's boundary are left out). Each plane is one JointSurface named base_name + "#k", k = 0, 1, ... in
+// (c) A joint set: parallel planes through `point` + k * spacing * n covering the box (planes that only touch
+// the box's boundary are left out). Each plane is one JointSurface named base_name + "#k", k = 0, 1, ... in
 // increasing offset along the upward normal. Throws std::invalid_argument for a spacing that is not positive
 // and finite or that would create more than 10^6 planes.
 std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg, double dipdir_deg,
                                     const Vec3& point, double spacing, const Vec3& lo, const Vec3& hi,
                                     const JointSetOptions& options = {});
 
-// Splits every triangle uniformly into m^2 similar triangles, m = ceil(longest edge / max_edge), so that no edge
-// is longer than max_edge; orientation is kept. Gives a large or irregular joint a finer mesh. Throws std::invalid_argument if max_edge <= 0 or the
-// result would exceed 10^7 triangles.
+// Splits every triangle uniformly into m^2 similar triangles, m = ceil(longest edge / max_edge), so that no
+// edge is longer than max_edge; orientation is kept. Gives a large or irregular joint a finer mesh. Throws
+// std::invalid_argument if max_edge <= 0 or the result would exceed 10^7 triangles.
 std::vector<Triangle> refine(const std::vector<Triangle>& tris, double max_edge);
 
 }  // namespace dlsm::joints

@@ -1,5 +1,7 @@
 #include "dlsm/joints/mesh.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -13,8 +15,6 @@
 #include <fstream>
 #include <string_view>
 #include <system_error>
-
-#include <fmt/format.h>
 
 namespace dlsm::joints {
 
@@ -33,7 +33,8 @@ std::string load(const std::string& path) {
   if (!std::filesystem::is_regular_file(p, ec)) fail(path, "open", "not a regular file");
   const std::uintmax_t size = std::filesystem::file_size(p, ec);
   if (ec) fail(path, "open", "cannot determine the file size: " + ec.message());
-  if (size > kMaxFileBytes) fail(path, "open", fmt::format("file has {} bytes, limit {}", size, kMaxFileBytes));
+  if (size > kMaxFileBytes)
+    fail(path, "open", fmt::format("file has {} bytes, limit {}", size, kMaxFileBytes));
   std::ifstream in(p, std::ios::binary);
   if (!in) fail(path, "open", "cannot open for reading");
   std::string data(static_cast<std::size_t>(size), '\0');
@@ -63,7 +64,9 @@ bool iequals(std::string_view a, std::string_view b) {
          });
 }
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v';
+}
 
 // Parses a whole token as a finite double ("+" prefix allowed). Returns false otherwise.
 bool parse_double(std::string_view tok, double& out) {
@@ -73,8 +76,10 @@ bool parse_double(std::string_view tok, double& out) {
   const auto [ptr, ec] = std::from_chars(tok.data(), end, out);
   if (ptr != end) return false;
   // from_chars reports underflow (1e-400) as out of range too: let strtod decide (0 or a subnormal).
-  if (ec == std::errc::result_out_of_range) out = std::strtod(std::string(tok).c_str(), nullptr);
-  else if (ec != std::errc()) return false;
+  if (ec == std::errc::result_out_of_range)
+    out = std::strtod(std::string(tok).c_str(), nullptr);
+  else if (ec != std::errc())
+    return false;
   return std::isfinite(out);
 }
 
@@ -121,7 +126,8 @@ void parse_ascii_stl(const std::string& path, std::string_view text, std::vector
     double v = 0;
     if (!parse_double(tok, v))
       fail(path, where(),
-           fmt::format("expected a finite number ({}), found {}", what, tok.empty() ? "end of file" : show(tok)));
+           fmt::format("expected a finite number ({}), found {}", what,
+                       tok.empty() ? "end of file" : show(tok)));
     return v;
   };
 
@@ -142,8 +148,9 @@ void parse_ascii_stl(const std::string& path, std::string_view text, std::vector
         break;
       }
       if (!iequals(tok, "facet"))
-        fail(path, where(),
-             fmt::format("expected 'facet' or 'endsolid', found {}", tok.empty() ? "end of file" : show(tok)));
+        fail(
+            path, where(),
+            fmt::format("expected 'facet' or 'endsolid', found {}", tok.empty() ? "end of file" : show(tok)));
       expect("normal");
       for (int k = 0; k < 3; ++k) number("facet normal component");
       expect("outer");
@@ -168,25 +175,37 @@ std::uint32_t u32_le(const char* p) {
   return v;
 }
 
+// "solid" at the start (after blanks) followed by a blank or the end of the file.
+bool starts_with_solid(std::string_view data) {
+  std::size_t i = 0;
+  while (i < data.size() && is_space(data[i])) ++i;
+  if (data.size() - i < 5 || !iequals(data.substr(i, 5), "solid")) return false;
+  return i + 5 == data.size() || is_space(data[i + 5]);
+}
+
 void parse_binary_stl(const std::string& path, std::string_view data, std::vector<Triangle>& tris,
                       std::vector<std::string>& warnings) {
   if (data.size() < 84)
     fail(path, fmt::format("byte offset {}", data.size()),
-         fmt::format("truncated binary STL: expected an 80-byte header and a 4-byte triangle count (84 bytes), "
-                     "file has {} bytes",
-                     data.size()));
+         fmt::format(
+             "truncated binary STL: expected an 80-byte header and a 4-byte triangle count (84 bytes), "
+             "file has {} bytes{}",
+             data.size(), starts_with_solid(data) ? "" : " (not ASCII STL either: no leading 'solid')"));
   const std::uint64_t n = u32_le(data.data() + 80);
   const std::uint64_t need = 84 + 50 * n;
   if (data.size() < need) {
     const std::uint64_t complete = (data.size() - 84) / 50;
     fail(path, fmt::format("byte offset {}", 84 + 50 * complete),
-         fmt::format("truncated binary STL: the header declares {} triangles ({} bytes), the file has {} bytes "
-                     "(triangle {} is incomplete)",
-                     n, need, data.size(), complete));
+         fmt::format(
+             "truncated binary STL: the header declares {} triangles ({} bytes), the file has {} bytes "
+             "(triangle {} is incomplete){}",
+             n, need, data.size(), complete,
+             starts_with_solid(data) ? "" : "; not ASCII STL either: no leading 'solid'"));
   }
   if (data.size() > need)
-    warnings.push_back(fmt::format("mesh file '{}': {} bytes after the {} triangles of the binary STL ignored",
-                                   path, data.size() - need, n));
+    warnings.push_back(
+        fmt::format("mesh file '{}': {} bytes after the {} triangles of the binary STL ignored", path,
+                    data.size() - need, n));
   tris.reserve(static_cast<std::size_t>(n));  // capped by the file size just checked
   for (std::uint64_t i = 0; i < n; ++i) {
     const std::uint64_t off = 84 + 50 * i + 12;  // skip the facet normal
@@ -203,28 +222,25 @@ void parse_binary_stl(const std::string& path, std::string_view data, std::vecto
   }
 }
 
-// "solid" at the start (after blanks), followed by a blank or the end, and text-like bytes after the header.
-bool looks_like_ascii_stl(std::string_view data) {
-  std::size_t i = 0;
-  while (i < data.size() && is_space(data[i])) ++i;
-  if (data.size() - i < 5 || !iequals(data.substr(i, 5), "solid")) return false;
-  if (i + 5 < data.size() && !is_space(data[i + 5])) return false;
+// Offset of the first control byte (other than blanks) in the first 1 KiB, npos if none: text or binary.
+std::size_t first_control_byte(std::string_view data) {
   const std::size_t end = std::min<std::size_t>(data.size(), 1024);
-  for (std::size_t k = i; k < end; ++k) {
+  for (std::size_t k = 0; k < end; ++k) {
     const auto c = static_cast<unsigned char>(data[k]);
-    if (c < 0x20 && !is_space(static_cast<char>(c))) return false;
+    if ((c < 0x20 && !is_space(data[k])) || c == 0x7f) return k;
   }
-  return true;
+  return std::string_view::npos;
 }
 
 // -------------------------------------------------------------------------------------------------- OBJ
 
 bool known_obj_statement(std::string_view kw) {
   static constexpr std::string_view kKnown[] = {
-      "vt",   "vn",       "vp",       "l",        "p",      "g",     "o",    "s",    "mg",   "usemtl",
-      "mtllib", "maplib", "usemap",   "lod",      "shadow_obj", "trace_obj", "bevel", "c_interp", "d_interp",
-      "ctech", "stech",   "cstype",   "deg",      "bmat",   "step",  "curv", "curv2", "surf", "parm",
-      "trim", "hole",     "scrv",     "sp",       "end",    "con",   "call", "csh",  "res"};
+      "vt",    "vn",       "vp",       "l",      "p",      "g",      "o",          "s",
+      "mg",    "usemtl",   "mtllib",   "maplib", "usemap", "lod",    "shadow_obj", "trace_obj",
+      "bevel", "c_interp", "d_interp", "ctech",  "stech",  "cstype", "deg",        "bmat",
+      "step",  "curv",     "curv2",    "surf",   "parm",   "trim",   "hole",       "scrv",
+      "sp",    "end",      "con",      "call",   "csh",    "res"};
   return std::find(std::begin(kKnown), std::end(kKnown), kw) != std::end(kKnown);
 }
 
@@ -255,8 +271,9 @@ void parse_obj(const std::string& path, std::string_view text, std::vector<Trian
       Vec3 p = Vec3::Zero();
       for (int k = 0; k < 3; ++k)
         if (!parse_double(toks[static_cast<std::size_t>(k) + 1], p[k]))
-          fail(path, where, fmt::format("expected a finite vertex coordinate, found {}",
-                                        show(toks[static_cast<std::size_t>(k) + 1])));
+          fail(path, where,
+               fmt::format("expected a finite vertex coordinate, found {}",
+                           show(toks[static_cast<std::size_t>(k) + 1])));
       verts.push_back(p);
     } else if (toks[0] == "f") {
       if (toks.size() < 4)
@@ -268,19 +285,22 @@ void parse_obj(const std::string& path, std::string_view text, std::vector<Trian
         const char* end = ref.data() + ref.size();
         const auto [ptr, ec] = std::from_chars(ref.data(), end, idx);
         if (ref.empty() || ec != std::errc() || ptr != end)
-          fail(path, where, fmt::format("expected a vertex index (i, i/t, i//n or i/t/n), found {}", show(toks[k])));
+          fail(path, where,
+               fmt::format("expected a vertex index (i, i/t, i//n or i/t/n), found {}", show(toks[k])));
         const auto nv = static_cast<std::int64_t>(verts.size());
         const std::int64_t resolved = idx < 0 ? nv + idx : idx - 1;  // to 0-based
         if (idx == 0 || resolved < 0 || resolved >= nv)
           fail(path, where,
-               fmt::format("vertex index {} out of range ({} vertices defined so far; expected 1..{} or -1..-{})",
-                           idx, nv, nv, nv));
+               fmt::format(
+                   "vertex index {} out of range ({} vertices defined so far; expected 1..{} or -1..-{})",
+                   idx, nv, nv, nv));
         face.push_back(static_cast<std::size_t>(resolved));
       }
       for (std::size_t k = 1; k + 1 < face.size(); ++k)
         tris.push_back({verts[face[0]], verts[face[k]], verts[face[k + 1]]});
     } else if (!known_obj_statement(toks[0])) {
-      fail(path, where, fmt::format("expected an OBJ statement (v, f, vt, vn, g, o, ...), found {}", show(toks[0])));
+      fail(path, where,
+           fmt::format("expected an OBJ statement (v, f, vt, vn, g, o, ...), found {}", show(toks[0])));
     }
   }
 }
@@ -305,11 +325,22 @@ MeshReadResult read_stl(const std::string& path) {
   const std::string data = load(path);
   std::vector<Triangle> tris;
   std::vector<std::string> warnings;
-  const bool size_matches_binary = data.size() >= 84 && data.size() == 84 + 50 * std::uint64_t{u32_le(data.data() + 80)};
-  if (!size_matches_binary && looks_like_ascii_stl(data))
-    parse_ascii_stl(path, data, tris);
-  else
+  // Binary when the size matches the declared triangle count (binary headers may start with "solid" too).
+  const std::uint64_t declared = data.size() >= 84 ? u32_le(data.data() + 80) : 0;
+  const bool size_matches_binary = data.size() >= 84 && data.size() == 84 + 50 * declared;
+  if (size_matches_binary || !starts_with_solid(data)) {
     parse_binary_stl(path, data, tris, warnings);
+  } else if (const std::size_t bad = first_control_byte(data); bad == std::string_view::npos) {
+    parse_ascii_stl(path, data, tris);
+  } else if (data.size() >= 84 && data.size() > 84 + 50 * declared) {
+    parse_binary_stl(path, data, tris, warnings);  // binary with trailing bytes
+  } else {
+    fail(path, fmt::format("byte offset {}", bad),
+         fmt::format(
+             "starts with 'solid' but is neither ASCII STL (control byte 0x{:02x} here) nor binary STL "
+             "(84 + 50 x {} declared triangles = {} bytes, the file has {})",
+             static_cast<unsigned char>(data[bad]), declared, 84 + 50 * declared, data.size()));
+  }
   return finish(std::move(tris), std::move(warnings));
 }
 

@@ -16,7 +16,7 @@ Sym3 invert_moment(const Mat3& m) {
 
 void compute_moment_inverse(Particles& p, const ContinuumBonds& b) {
   const std::size_t n = p.x0.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) p.grad_accum[i].setZero();
   for_each_bond_by_color(b, [&](std::size_t e) {
     if (b.state[e] != kIntact) return;
@@ -26,7 +26,7 @@ void compute_moment_inverse(Particles& p, const ContinuumBonds& b) {
     p.grad_accum[static_cast<std::size_t>(b.i[e])] += m;
     p.grad_accum[static_cast<std::size_t>(b.j[e])] += m;
   });
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) p.moment_inv[i] = invert_moment(p.grad_accum[i]);
 }
 
@@ -44,7 +44,7 @@ void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e) {
 
 void compute_strain(Particles& p, const ContinuumBonds& b) {
   const std::size_t n = p.x0.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) p.grad_accum[i].setZero();
   for_each_bond_by_color(b, [&](std::size_t e) {
     if (b.state[e] != kIntact) return;
@@ -56,7 +56,7 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
     p.grad_accum[i] += m;
     p.grad_accum[j] += m;
   });
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) p.strain[i] = Sym3::from(p.grad_accum[i] * p.moment_inv[i].matrix());
 }
 

@@ -10,6 +10,7 @@
 #include <cassert>
 #include <vector>
 
+#include "dlsm/core/parallel.hpp"
 #include "dlsm/model/bonds.hpp"
 #include "dlsm/model/particles.hpp"
 #include "dlsm/physics/laws.hpp"
@@ -20,7 +21,7 @@ namespace dlsm {
 template <class Fn>
 void for_each_bond_by_color(const ContinuumBonds& b, Fn&& fn) {
   const std::size_t ncol = b.colors();
-#pragma omp parallel
+#pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t c = 0; c < ncol; ++c) {
     const std::size_t e0 = b.color_begin[c], e1 = b.color_begin[c + 1];
 #pragma omp for schedule(static)
@@ -40,7 +41,7 @@ void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e);
 // Local strain of every particle (least squares, Eq. 5): eps = sym((sum du dx^T) M^-1).
 void compute_strain(Particles& p, const ContinuumBonds& b);
 
-inline ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e) {
+DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e) {
   const auto i = static_cast<std::size_t>(b.i[e]);
   const auto j = static_cast<std::size_t>(b.j[e]);
   const auto& g = b.directions[b.dir[e]];
@@ -54,14 +55,14 @@ template <ContinuumLaw Law>
 void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                          std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude) {
   const std::size_t n = p.x0.size();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) p.f[i].setZero();
   if (magnitude) magnitude->assign(n, 0.0);
 
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(nthreads));
   const std::size_t ncol = b.colors();
-#pragma omp parallel
+#pragma omp parallel if (b.size() > kParallelMin)
   {
     auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t c = 0; c < ncol; ++c) {

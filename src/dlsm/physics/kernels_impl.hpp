@@ -23,7 +23,7 @@ std::vector<Sym3> particle_stress(const Particles& p, const ContinuumBonds& b, c
     acc[j] += fx;
   });
   std::vector<Sym3> s(p.x0.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (s.size() > kParallelMin)
   for (std::size_t i = 0; i < s.size(); ++i) s[i] = Sym3::from(acc[i] / (2.0 * p.volume[i]));
   return s;
 }

@@ -25,10 +25,10 @@ struct BondResponse {
 };
 
 // Normal deformation vector u^n (Eq. 4).
-inline Vec3 normal_deformation(const ContinuumKinematics& k) { return k.du.dot(k.n) * k.n; }
+DLSM_INLINE Vec3 normal_deformation(const ContinuumKinematics& k) { return k.du.dot(k.n) * k.n; }
 
 // Multi-body shear deformation u^s (Eq. 5): [eps] n l minus its normal part. Rigid rotation has no strain.
-inline Vec3 shear_deformation(const ContinuumKinematics& k) {
+DLSM_INLINE Vec3 shear_deformation(const ContinuumKinematics& k) {
   const Vec3 w = (k.strain * k.n) * k.l;
   return w - w.dot(k.n) * k.n;
 }
@@ -48,7 +48,7 @@ struct ElastoBrittle {
   double un_star = kInf;
   double us_star = kInf;
 
-  BondResponse respond(const ContinuumKinematics& k, std::uint8_t state) const {
+  DLSM_INLINE BondResponse respond(const ContinuumKinematics& k, std::uint8_t state) const {
     const double stretch = k.du.dot(k.n);
     if (state != kIntact) {
       if (stretch >= 0.0) return {Vec3::Zero(), state};
@@ -56,7 +56,7 @@ struct ElastoBrittle {
     }
     if (stretch >= un_star) return {Vec3::Zero(), kBrokenTension};
     const Vec3 us = shear_deformation(k);
-    if (us.norm() >= us_star) {
+    if (us_star < kInf && us.squaredNorm() >= us_star * us_star) {
       // Shear failure: the normal spring keeps compression only.
       return {stretch < 0.0 ? Vec3(kn * stretch * k.n) : Vec3::Zero(), kBrokenShear};
     }

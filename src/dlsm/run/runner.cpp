@@ -307,7 +307,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
       ++k;
       out.broken(solver);
       if (check) {
-        last = solver.metrics();
+        const bool history = solver.steps() % c.output.history_every == 0;
+        last = history ? solver.metrics() : solver.quick_metrics();
         ratio = last.unbalanced_ratio;
         if (!last.finite || !(last.max_displacement < blowup)) {
           result.status = "unstable";
@@ -319,7 +320,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
               c.safety_factor);
           break;
         }
-        if (solver.steps() % c.output.history_every == 0) out.history_row(solver, st.name, last);
+        if (history) out.history_row(solver, st.name, last);
         if (st.until_ratio && ratio < *st.until_ratio) {
           end = "until_ratio";
           break;

@@ -91,7 +91,7 @@ void Solver::step(bool measure) {
     for (const auto& set : cond_.loads)
       for (const auto& fl : set.force) ratio_den += fl.norm() * set.scale(stage_time_);
   }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double m = p.mass[i];
     const std::uint8_t fx = p.fixed[i];
@@ -116,15 +116,24 @@ void Solver::step(bool measure) {
 Metrics Solver::metrics() {
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
+  Metrics m = quick_metrics();
+  m.strain_energy = bond_energy(p, model_.bonds, model_.laws);
+  m.finite = m.finite && std::isfinite(m.strain_energy);
+  return m;
+}
+
+Metrics Solver::quick_metrics() const {
+  const auto& p = model_.particles;
   const std::size_t n = static_cast<std::size_t>(p.n_owned);
   Metrics m;
   m.kinetic_energy = deterministic_sum(n, [&](std::size_t i) { return 0.5 * p.mass[i] * p.v[i].squaredNorm(); });
-  m.strain_energy = bond_energy(p, model_.bonds, model_.laws);
   m.unbalanced_ratio = last_ratio_;
   m.max_displacement = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.u[i].squaredNorm(); }));
   m.max_velocity = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.v[i].squaredNorm(); }));
   m.broken_bonds = broken_total_;
-  m.finite = std::isfinite(m.kinetic_energy) && std::isfinite(m.strain_energy);
+  // max() ignores NaN, so test the displacement sum as well.
+  const double usum = deterministic_sum(n, [&](std::size_t i) { return p.u[i].squaredNorm(); });
+  m.finite = std::isfinite(m.kinetic_energy) && std::isfinite(usum);
   return m;
 }
 

@@ -78,6 +78,8 @@ class Solver {
   // Energies and extremes at the current displacement (refreshes the local strains); the unbalanced
   // ratio is the one measured by the last step(measure = true).
   Metrics metrics();
+  // Kinetic energy and extremes only (no bond pass): cheap enough for frequent stability checks.
+  Metrics quick_metrics() const;
 
   double time() const { return time_; }
   double stage_time() const { return stage_time_; }

@@ -1,0 +1,355 @@
+// Tests of the bond-cutting algorithm (paper Eqs. 12-23): every branch, first-triangle assignment, A^D and
+// the area represented by the cut bonds of a cubic II lattice.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <string>
+
+#include "dlsm/joints/joints.hpp"
+#include "lattice_helpers.hpp"
+
+namespace dlsm::joints {
+namespace {
+
+std::string sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3e", v);
+  return buf;
+}
+
+// Right triangle in z = 0, normal +z, S = 2: inside iff x >= 0, y >= 0, x + y <= 2.
+const Triangle kTri{Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(0, 2, 0)};
+
+CutTest vertical_bond(double x, double y, double z0, double z1, const Triangle& t = kTri) {
+  return test_bond_triangle(Vec3(x, y, z0), Vec3(x, y, z1), t);
+}
+
+TEST(CutBranches, BondOnThePlaneIsNotCut) {
+  EXPECT_EQ(test_bond_triangle(Vec3(0.2, 0.2, 0), Vec3(0.6, 0.3, 0), kTri), CutTest::kOnPlane);
+  // Within the relative zero tolerance (1e-9 |AB|) is still "on the plane".
+  EXPECT_EQ(test_bond_triangle(Vec3(0.2, 0.2, 1e-11), Vec3(0.6, 0.3, -1e-11), kTri), CutTest::kOnPlane);
+}
+
+TEST(CutBranches, BothEndsOnOneSideAreNotCut) {
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 0.1, 0.9), CutTest::kSameSide);
+  EXPECT_EQ(vertical_bond(0.5, 0.5, -0.1, -0.9), CutTest::kSameSide);
+}
+
+TEST(CutBranches, OneEndOnThePlaneUsesTheMidpoint) {
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 0.0, 1.0), CutTest::kCut);                // d^M > 0
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 1.0, 0.0), CutTest::kCut);                // B on the plane
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 0.0, -1.0), CutTest::kMidpointNegative);  // d^M < 0
+  EXPECT_EQ(vertical_bond(0.5, 0.5, -1.0, 0.0), CutTest::kMidpointNegative);
+  // A tiny offset counts as zero: still the midpoint rule, not a crossing.
+  EXPECT_EQ(vertical_bond(0.5, 0.5, -1e-12, 1.0), CutTest::kCut);
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 1e-12, -1.0), CutTest::kMidpointNegative);
+  // The end on the plane but outside the triangle: not cut.
+  EXPECT_EQ(vertical_bond(1.5, 1.5, 0.0, 1.0), CutTest::kOutside);
+  // The midpoint rule follows the triangle's orientation: DFE points down.
+  const Triangle flipped{kTri.a, kTri.c, kTri.b};
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 0.0, 1.0, flipped), CutTest::kMidpointNegative);
+  EXPECT_EQ(vertical_bond(0.5, 0.5, 0.0, -1.0, flipped), CutTest::kCut);
+}
+
+TEST(CutBranches, CrossingInsideAndOutside) {
+  EXPECT_EQ(vertical_bond(0.5, 0.5, -0.5, 0.5), CutTest::kCut);
+  EXPECT_EQ(test_bond_triangle(Vec3(0.2, 0.3, -0.4), Vec3(0.9, 0.1, 0.7), kTri), CutTest::kCut);
+  EXPECT_EQ(vertical_bond(1.5, 1.5, -0.5, 0.5), CutTest::kOutside);
+  EXPECT_EQ(vertical_bond(-0.1, 0.5, -0.5, 0.5), CutTest::kOutside);
+  EXPECT_EQ(vertical_bond(1.0 + 1e-6, 1.0, -0.5, 0.5), CutTest::kOutside);  // just beyond the hypotenuse
+  // An oblique bond whose end points are above the triangle but whose crossing point is outside.
+  EXPECT_EQ(test_bond_triangle(Vec3(0.5, 0.5, 0.5), Vec3(3.5, 0.5, -0.5), kTri), CutTest::kOutside);
+}
+
+TEST(CutBranches, CrossingOnAnEdgeOrAVertexIsCut) {
+  EXPECT_EQ(vertical_bond(1.0, 1.0, -0.5, 0.5), CutTest::kCut);  // hypotenuse EF
+  EXPECT_EQ(vertical_bond(1.0, 0.0, -0.5, 0.5), CutTest::kCut);  // DE
+  EXPECT_EQ(vertical_bond(0.0, 0.7, -0.5, 0.5), CutTest::kCut);  // FD
+  EXPECT_EQ(vertical_bond(0.0, 0.0, -0.5, 0.5), CutTest::kCut);  // D
+  EXPECT_EQ(vertical_bond(2.0, 0.0, -0.5, 0.5), CutTest::kCut);  // E
+  EXPECT_EQ(vertical_bond(0.0, 2.0, -0.5, 0.5), CutTest::kCut);  // F
+  // Same on an inclined triangle far from the origin (relative tolerances).
+  const Vec3 o(1e4, -2e4, 3e3);
+  const Triangle t{o + Vec3(0, 0, 0), o + Vec3(2, 0, 1), o + Vec3(0, 2, 1)};
+  const Vec3 on_edge = o + Vec3(1, 1, 1);  // midpoint of EF
+  const Vec3 n = (t.b - t.a).cross(t.c - t.a).normalized();
+  EXPECT_EQ(test_bond_triangle(on_edge - 0.3 * n, on_edge + 0.4 * n, t), CutTest::kCut);
+  EXPECT_EQ(test_bond_triangle(t.b - 0.3 * n, t.b + 0.4 * n, t), CutTest::kCut);
+}
+
+TEST(CutBranches, DegenerateAndNonFinite) {
+  const Triangle line{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  EXPECT_EQ(vertical_bond(0.5, 0.0, -1, 1, line), CutTest::kDegenerateTriangle);
+  EXPECT_EQ(vertical_bond(0.5, std::nan(""), -1, 1), CutTest::kNonFinite);
+}
+
+// A bond going up from i to j and one going down, each crossing kTri.
+TEST(CutBonds, NormalIsOrientedFromIToJ) {
+  const std::vector<Vec3> x{Vec3(0.5, 0.5, -0.5), Vec3(0.5, 0.5, 0.5), Vec3(0.3, 0.3, 0.5),
+                            Vec3(0.4, 0.3, -0.5)};
+  const std::vector<Index> bi{0, 2}, bj{1, 3};
+  const CutResult r = cut_bonds(x, bi, bj, {{"j", {kTri}}});
+  ASSERT_EQ(r.bonds_cut(), 2u);
+  EXPECT_TRUE(r.normal[0].isApprox(Vec3(0, 0, 1)));
+  EXPECT_TRUE(r.normal[1].isApprox(Vec3(0, 0, -1)));
+  for (int e = 0; e < 2; ++e) EXPECT_GT(r.normal[e].dot(x[bj[e]] - x[bi[e]]), 0);
+  // Reversing the triangle's orientation does not change the oriented normals of crossing bonds.
+  const CutResult f = cut_bonds(x, bi, bj, {{"j", {Triangle{kTri.a, kTri.c, kTri.b}}}});
+  EXPECT_TRUE(f.normal[0].isApprox(r.normal[0]));
+  EXPECT_TRUE(f.normal[1].isApprox(r.normal[1]));
+}
+
+TEST(CutBonds, ABondCrossedByTwoJointsGoesToTheFirst) {
+  const std::vector<Vec3> x{Vec3(0.5, 0.5, -0.5), Vec3(0.5, 0.5, 0.5)};
+  const Triangle upper{Vec3(0, 0, 0.2), Vec3(2, 0, 0.2), Vec3(0, 2, 0.2)};
+  for (const bool index : {true, false}) {
+    CutOptions o;
+    o.use_spatial_index = index;
+    const CutResult r = cut_bonds(x, {0}, {1}, {{"A", {kTri}}, {"B", {upper}}}, o);
+    EXPECT_EQ(r.joint[0], 0);
+    EXPECT_EQ(r.triangle[0], 0);
+    EXPECT_EQ(r.joints[0].bonds_cut, 1u);
+    EXPECT_EQ(r.joints[1].bonds_cut, 0u);
+    EXPECT_EQ(r.bonds_per_triangle_count[1][0], 0);
+    const CutResult s = cut_bonds(x, {0}, {1}, {{"B", {upper}}, {"A", {kTri}}}, o);
+    EXPECT_EQ(s.joint[0], 0);
+    EXPECT_EQ(s.joints[0].name, "B");
+    EXPECT_EQ(s.joints[1].bonds_cut, 0u);
+  }
+}
+
+TEST(CutBonds, SharedEdgeGoesToTheFirstTriangle) {
+  // Square [0,2]^2 split along its diagonal into two triangles; a bond through the diagonal.
+  const Triangle t0{Vec3(0, 0, 0), Vec3(2, 0, 0), Vec3(2, 2, 0)};
+  const Triangle t1{Vec3(0, 0, 0), Vec3(2, 2, 0), Vec3(0, 2, 0)};
+  const std::vector<Vec3> x{Vec3(1, 1, -0.5), Vec3(1, 1, 0.5)};
+  EXPECT_EQ(cut_bonds(x, {0}, {1}, {{"j", {t0, t1}}}).triangle[0], 0);
+  EXPECT_EQ(cut_bonds(x, {0}, {1}, {{"j", {t1, t0}}}).triangle[0], 0);
+  const CutResult r = cut_bonds(x, {0}, {1}, {{"j", {t1, t0}}});
+  EXPECT_EQ(r.bonds_per_triangle_count[0][0], 1);
+  EXPECT_EQ(r.bonds_per_triangle_count[0][1], 0);
+  EXPECT_EQ(r.joints[0].triangles_without_bonds, 1u);
+}
+
+TEST(CutBonds, RepresentativeAreaIsTriangleAreaOverBondCount) {
+  // kTri (S = 2) is crossed by 4 bonds, a second triangle (S = 0.5) by 1, a third by none.
+  const Triangle small{Vec3(5, 0, 0), Vec3(6, 0, 0), Vec3(5, 1, 0)};
+  const Triangle far{Vec3(9, 0, 0), Vec3(10, 0, 0), Vec3(9, 1, 0)};
+  std::vector<Vec3> x;
+  std::vector<Index> bi, bj;
+  auto bond = [&](Vec3 a, Vec3 b) {
+    bi.push_back(static_cast<Index>(x.size()));
+    x.push_back(a);
+    bj.push_back(static_cast<Index>(x.size()));
+    x.push_back(b);
+  };
+  for (const double s : {0.2, 0.4, 0.6, 0.8}) bond(Vec3(s, 0.3, -1), Vec3(s, 0.3, 1));
+  bond(Vec3(5.2, 0.2, -1), Vec3(5.2, 0.2, 1));
+  bond(Vec3(3, 3, -1), Vec3(3, 3, 1));  // misses everything
+  const CutResult r = cut_bonds(x, bi, bj, {{"j", {kTri, small, far}}});
+  for (int e = 0; e < 4; ++e) EXPECT_DOUBLE_EQ(r.area[e], 0.5);
+  EXPECT_DOUBLE_EQ(r.area[4], 0.5);
+  EXPECT_EQ(r.joint[5], -1);
+  EXPECT_EQ(r.triangle[5], -1);
+  EXPECT_EQ(r.area[5], 0.0);
+  EXPECT_TRUE(r.normal[5].isZero());
+  EXPECT_EQ(r.bonds_per_triangle_count[0], (std::vector<std::int32_t>{4, 1, 0}));
+  EXPECT_DOUBLE_EQ(r.joints[0].represented_area, 2.5);
+  EXPECT_DOUBLE_EQ(r.joints[0].triangle_area, 3.0);
+  EXPECT_EQ(r.joints[0].triangles_without_bonds, 1u);
+  EXPECT_EQ(r.joints[0].bonds_cut, 5u);
+}
+
+TEST(CutBonds, DegenerateTrianglesAreSkippedAndReported) {
+  const Triangle line{Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  const std::vector<Vec3> x{Vec3(0.5, 0.5, -0.5), Vec3(0.5, 0.5, 0.5)};
+  const CutResult r = cut_bonds(x, {0}, {1}, {{"j", {line, kTri}}, {"empty", {}}});
+  EXPECT_EQ(r.triangle[0], 1);
+  EXPECT_EQ(r.joints[0].degenerate_triangles, 1u);
+  EXPECT_EQ(r.bonds_per_triangle_count[0], (std::vector<std::int32_t>{0, 1}));
+  EXPECT_EQ(r.warnings.size(), 2u);  // one degenerate triangle, one joint that cuts nothing
+}
+
+TEST(CutBonds, RejectsBadInput) {
+  const std::vector<Vec3> x{Vec3(0, 0, 0), Vec3(1, 0, 0)};
+  EXPECT_THROW(cut_bonds(x, {0, 1}, {1}, {}), std::invalid_argument);
+  EXPECT_THROW(cut_bonds(x, {0}, {2}, {}), std::invalid_argument);
+  EXPECT_THROW(cut_bonds(x, {-1}, {1}, {}), std::invalid_argument);
+  const CutResult r = cut_bonds({}, {}, {}, {{"j", {kTri}}});
+  EXPECT_TRUE(r.joint.empty());
+}
+
+// ----------------------------------------------------------------------------------- lattice area sums
+
+struct AreaCheck {
+  double represented, inside, rel_error;
+  std::size_t cut;
+};
+
+AreaCheck check_area(const test::Lattice& l, const std::vector<Triangle>& tris, const Vec3& lo,
+                     const Vec3& hi) {
+  const CutResult r = cut_bonds(l.x, l.bi, l.bj, {{"j", tris}});
+  const double inside = area_inside_box(tris, lo, hi);
+  const double sum = std::accumulate(r.area.begin(), r.area.end(), 0.0);
+  EXPECT_NEAR(sum, r.joints[0].represented_area, 1e-9 * sum);
+  return {sum, inside, std::abs(sum - inside) / inside, r.bonds_cut()};
+}
+
+TEST(LatticeArea, HorizontalPlaneBetweenLayers) {
+  const int n = 10;
+  const test::Lattice l = test::cubic_ii(n, n, n, 1.0);
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
+  const auto tris = plane_in_box(0, 0, Vec3(0, 0, 5), lo, hi);
+  const AreaCheck a = check_area(l, tris, lo, hi);
+  // Between two layers: 100 vertical bonds and 2 x 90 + 2 x 90 diagonal ones.
+  EXPECT_EQ(a.cut, 460u);
+  EXPECT_NEAR(a.inside, 100.0, 1e-9);
+  EXPECT_LT(a.rel_error, 0.01);
+  RecordProperty("rel_error", sci(a.rel_error));
+}
+
+TEST(LatticeArea, HorizontalPlaneThroughALayerCutsOnlyTheBondsAbove) {
+  const int n = 8;
+  const test::Lattice l = test::cubic_ii(n, n, n, 1.0);
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
+  const auto tris = plane_in_box(0, 0, Vec3(0, 0, 3.5), lo, hi);
+  const CutResult r = cut_bonds(l.x, l.bi, l.bj, {{"j", tris}});
+  // Bonds in the layer lie on the plane; those from the layer up have d^M > 0; those down are skipped.
+  EXPECT_EQ(r.bonds_cut(), static_cast<std::size_t>(n * n + 4 * n * (n - 1)));
+  for (std::size_t e = 0; e < l.bi.size(); ++e) {
+    if (r.joint[e] < 0) continue;
+    const double za = l.x[l.bi[e]].z(), zb = l.x[l.bj[e]].z();
+    EXPECT_DOUBLE_EQ(std::min(za, zb), 3.5);
+    EXPECT_DOUBLE_EQ(std::max(za, zb), 4.5);
+  }
+  EXPECT_NEAR(r.joints[0].represented_area, 64.0, 1e-9);
+}
+
+TEST(LatticeArea, InclinedPlaneThroughTheCentre) {
+  const int n = 12;
+  const test::Lattice l = test::cubic_ii(n, n, n, 1.0);
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
+  const auto tris = plane_in_box(40, 130, 0.5 * hi, lo, hi);
+  const AreaCheck a = check_area(l, tris, lo, hi);
+  EXPECT_LT(a.rel_error, 0.01);
+  RecordProperty("rel_error", sci(a.rel_error));
+  // A mesh refined to edges <= 3 d still has a bond in every triangle.
+  const AreaCheck f = check_area(l, refine(tris, 3.0), lo, hi);
+  EXPECT_LT(f.rel_error, 0.01);
+  EXPECT_EQ(f.cut, a.cut);
+  RecordProperty("rel_error_refined_3d", sci(f.rel_error));
+}
+
+// Triangles much smaller than d can fall between the crossing points (and the strip within d/2 of the box
+// faces has none): their area is lost, as the paper warns. The report says how much.
+TEST(LatticeArea, FineMeshLosesTheAreaOfEmptyTriangles) {
+  const int n = 12;
+  const test::Lattice l = test::cubic_ii(n, n, n, 1.0);
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
+  const auto tris = refine(plane_in_box(40, 130, 0.5 * hi, lo, hi), 1.0);
+  const CutResult r = cut_bonds(l.x, l.bi, l.bj, {{"j", tris}});
+  double with_bonds = 0;
+  for (std::size_t k = 0; k < tris.size(); ++k)
+    if (r.bonds_per_triangle_count[0][k] > 0) with_bonds += triangle_area(tris[k]);
+  const CutResult::JointReport& rep = r.joints[0];
+  EXPECT_NEAR(rep.represented_area, with_bonds, 1e-9 * with_bonds);
+  EXPECT_GT(rep.triangles_without_bonds, 0u);
+  EXPECT_NEAR(rep.triangle_area, area_inside_box(tris, lo, hi), 1e-9 * rep.triangle_area);
+  const double loss = 1 - rep.represented_area / rep.triangle_area;
+  EXPECT_GT(loss, 0.05);
+  RecordProperty("area_loss", sci(loss));
+}
+
+TEST(LatticeArea, DiscInsideTheLattice) {
+  const int n = 12;
+  const test::Lattice l = test::cubic_ii(n, n, n, 1.0);
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
+  const auto tris = disc(60, 220, Vec3(6.1, 5.9, 6.2), 4.0, lo, hi);
+  const AreaCheck a = check_area(l, tris, lo, hi);
+  EXPECT_LT(a.rel_error, 0.01);
+  RecordProperty("rel_error", sci(a.rel_error));
+}
+
+// ------------------------------------------------------------------------- spatial index and threads
+
+std::vector<JointSurface> random_joints(std::mt19937& rng, int joints, int per_joint, double box,
+                                        double size) {
+  std::uniform_real_distribution<double> u(0, box), s(-size, size);
+  std::vector<JointSurface> out;
+  for (int j = 0; j < joints; ++j) {
+    JointSurface js{"r" + std::to_string(j), {}};
+    for (int k = 0; k < per_joint; ++k) {
+      const Vec3 c(u(rng), u(rng), u(rng));
+      js.triangles.push_back({c, c + Vec3(s(rng), s(rng), s(rng)), c + Vec3(s(rng), s(rng), s(rng))});
+    }
+    out.push_back(std::move(js));
+  }
+  return out;
+}
+
+void expect_same(const CutResult& a, const CutResult& b) {
+  EXPECT_EQ(a.joint, b.joint);
+  EXPECT_EQ(a.triangle, b.triangle);
+  EXPECT_EQ(a.area, b.area);
+  EXPECT_EQ(a.bonds_per_triangle_count, b.bonds_per_triangle_count);
+  for (std::size_t e = 0; e < a.normal.size(); ++e) ASSERT_EQ(a.normal[e], b.normal[e]) << "bond " << e;
+}
+
+TEST(CutIndex, SameAsBruteForceAndIndependentOfThreads) {
+  std::mt19937 rng(12345);
+  const test::Lattice l = test::cubic_ii(10, 9, 8, 0.5);
+  // Random triangles of all sizes, plus planes through particle layers and lattice-aligned edges (on-plane,
+  // end-on-plane and on-edge cases in bulk).
+  std::vector<JointSurface> joints = random_joints(rng, 5, 40, 5.0, 1.5);
+  auto big = random_joints(rng, 1, 5, 5.0, 6.0);
+  joints.insert(joints.end(), big.begin(), big.end());
+  const Vec3 lo = Vec3::Zero(), hi(5, 4.5, 4);
+  joints.push_back({"layer", plane_in_box(0, 0, Vec3(0, 0, 1.25), lo, hi)});
+  joints.push_back({"vertical", refine(plane_in_box(90, 90, Vec3(2.5, 0, 0), lo, hi), 0.5)});
+  joints.push_back({"set", {}});
+  for (const auto& s : joint_set("s", 40, 130, 0.5 * hi, 0.7, lo, hi))
+    joints.back().triangles.insert(joints.back().triangles.end(), s.triangles.begin(), s.triangles.end());
+
+  CutOptions brute;
+  brute.use_spatial_index = false;
+  brute.threads = 1;
+  const CutResult ref = cut_bonds(l.x, l.bi, l.bj, joints, brute);
+  EXPECT_GT(ref.bonds_cut(), l.bi.size() / 4);
+  for (const int t : {1, 2}) {
+    CutOptions o;
+    o.threads = t;
+    expect_same(ref, cut_bonds(l.x, l.bi, l.bj, joints, o));
+  }
+  brute.threads = 2;
+  expect_same(ref, cut_bonds(l.x, l.bi, l.bj, joints, brute));
+}
+
+// Not a benchmark: makes sure 10^5 bonds against 10^3 triangles run quickly with the spatial index.
+TEST(CutIndex, HundredThousandBondsThousandTriangles) {
+  const test::Lattice l = test::cubic_ii(24, 24, 22, 1.0);
+  ASSERT_GE(l.bi.size(), 100'000u);
+  const Vec3 lo = Vec3::Zero(), hi(24, 24, 22);
+  std::vector<JointSurface> joints = joint_set("set", 40, 130, 0.5 * hi, 3.0, lo, hi);
+  for (auto& j : joints) j.triangles = refine(j.triangles, 4.0);
+  std::size_t ntri = 0;
+  for (const auto& j : joints) ntri += j.triangles.size();
+  ASSERT_GE(ntri, 1000u);
+  const auto t0 = std::chrono::steady_clock::now();
+  const CutResult r = cut_bonds(l.x, l.bi, l.bj, joints);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  RecordProperty("seconds", sci(seconds));
+  RecordProperty("triangles", std::to_string(ntri));
+  std::size_t counted = 0;
+  for (const auto& j : r.bonds_per_triangle_count)
+    for (const std::int32_t c : j) counted += static_cast<std::size_t>(c);
+  EXPECT_EQ(counted, r.bonds_cut());
+  EXPECT_GT(r.bonds_cut(), 0u);
+  EXPECT_LT(seconds, 20.0);  // generous: only catches an accidental O(bonds x triangles)
+}
+
+}  // namespace
+}  // namespace dlsm::joints

@@ -1,0 +1,130 @@
+// Lattice generation, bond topology and colouring.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "dlsm/core/error.hpp"
+#include "dlsm/physics/stiffness.hpp"
+#include "test_support.hpp"
+
+namespace dlsm {
+namespace {
+
+TEST(Lattice, Cubic2BondsFaceAndEdgeNeighbours) {
+  const Model m = testing::make_block({5, 4, 3}, 1.0, 1e9, 0.2);
+  EXPECT_EQ(m.particles.size(), 5 * 4 * 3);
+  // Bonds counted once: face bonds 3 n^3 - (n_y n_z + ...) and edge bonds in each plane 2 (a-1)(b-1) c.
+  const long nx = 5, ny = 4, nz = 3;
+  const long face = (nx - 1) * ny * nz + nx * (ny - 1) * nz + nx * ny * (nz - 1);
+  const long edge = 2 * ((nx - 1) * (ny - 1) * nz + (nx - 1) * ny * (nz - 1) + nx * (ny - 1) * (nz - 1));
+  EXPECT_EQ(static_cast<long>(m.bonds.size()), face + edge);
+  const auto counts = testing::bond_counts(m);
+  for (Index i = 0; i < m.particles.size(); ++i) {
+    const Vec3& x = m.particles.x0[static_cast<std::size_t>(i)];
+    const bool interior = x.x() > 1 && x.x() < 4 && x.y() > 1 && x.y() < 3 && x.z() > 1 && x.z() < 2;
+    if (interior) {
+      EXPECT_EQ(counts[static_cast<std::size_t>(i)], 18);
+    }
+  }
+  // Particles sit at cell centres (i + 1/2) d, so a box of n d holds n particles per side.
+  EXPECT_DOUBLE_EQ(m.lo.x(), 0.5);
+  EXPECT_DOUBLE_EQ(m.hi.z(), 2.5);
+  // Only the 9 lattice vectors (counted once) appear in the direction table.
+  EXPECT_EQ(m.bonds.directions.size(), 9u);
+}
+
+TEST(Lattice, AlphaMatchesSumOfSquaredLengthsOverVolumeInTheBulk) {
+  for (auto type : {LatticeType::kCubic2, LatticeType::kBcc}) {
+    LatticeSpec s;
+    s.type = type;
+    s.d = 0.2;
+    const auto lc = lattice_constants(s);
+    // Measure sum l^2 / V on a block, counting only bonds of particles far from the surface.
+    const Model m = testing::make_block({3, 3, 3}, s.d, 1e9, 0.2, 2450, type);
+    double sum = 0;
+    long n = 0;
+    std::vector<double> per(m.particles.x0.size(), 0.0);
+    for (std::size_t e = 0; e < m.bonds.size(); ++e) {
+      const double l2 = std::pow(m.bonds.directions[m.bonds.dir[e]].l, 2);
+      per[static_cast<std::size_t>(m.bonds.i[e])] += 0.5 * l2;
+      per[static_cast<std::size_t>(m.bonds.j[e])] += 0.5 * l2;
+    }
+    for (std::size_t i = 0; i < per.size(); ++i) {
+      if (((m.particles.x0[i].array() - 1.5).abs() < 0.8).all()) {
+        sum += per[i];
+        ++n;
+      }
+    }
+    EXPECT_NEAR(sum / (double(n) * lc.volume), lc.alpha, 1e-9 * lc.alpha) << to_string(type);
+  }
+  LatticeSpec c;
+  c.d = 0.5;
+  EXPECT_DOUBLE_EQ(lattice_constants(c).alpha, 15.0 / 0.5);  // design-notes: alpha = 15/d for cubic II
+}
+
+TEST(Lattice, BccBondsNearestAndSecondNeighbours) {
+  const Model m = testing::make_block({3, 3, 3}, 0.25, 1e9, 0.2, 2450, LatticeType::kBcc);
+  const auto counts = testing::bond_counts(m);
+  int max_count = 0;
+  for (int c : counts) max_count = std::max(max_count, c);
+  EXPECT_EQ(max_count, 14);  // 8 nearest + 6 second neighbours
+}
+
+TEST(Lattice, ColouringSeparatesBondsSharingAParticle) {
+  const Model m = testing::make_block({6, 5, 4}, 1.0, 1e9, 0.2);
+  const auto& b = m.bonds;
+  ASSERT_GE(b.colors(), 18u);  // a particle with 18 bonds needs 18 colours
+  std::size_t total = 0;
+  for (std::size_t c = 0; c < b.colors(); ++c) {
+    std::set<Index> seen;
+    for (std::size_t e = b.color_begin[c]; e < b.color_begin[c + 1]; ++e) {
+      EXPECT_TRUE(seen.insert(b.i[e]).second);
+      EXPECT_TRUE(seen.insert(b.j[e]).second);
+    }
+    total += b.color_begin[c + 1] - b.color_begin[c];
+  }
+  EXPECT_EQ(total, b.size());
+}
+
+TEST(Stiffness, DesignNotesConventionGivesIsotropicCubicConstants) {
+  // For cubic II (alpha = 15/d): C11 = (3kn + 2ks)/d must equal the P-wave modulus and
+  // C44 = (2kn + 3ks)/(2d) the shear modulus.
+  const double E = 32e9, d = 0.1;
+  for (double nu : {0.0, 0.1, 0.2, 0.25}) {
+    const auto k = spring_stiffness(E, nu, 15.0 / d);
+    const double M = E * (1 - nu) / ((1 + nu) * (1 - 2 * nu));
+    const double G = E / (2 * (1 + nu));
+    EXPECT_NEAR((3 * k.kn + 2 * k.ks) / d, M, 1e-9 * M);
+    EXPECT_NEAR((2 * k.kn + 3 * k.ks) / (2 * d), G, 1e-9 * G);
+  }
+}
+
+TEST(ModelBuild, BodyWithoutParticlesIsAnInputError) {
+  LatticeSpec lat;
+  lat.d = 1.0;
+  Material m{"rock", 1e9, 0.2, 2450};
+  Body a{"block", {Vec3::Zero(), Vec3(4, 4, 4), {}}, 0, 0, Vec3::Zero(), Vec3::Zero()};
+  Body tiny{"sliver", {Vec3(0.1, 0.1, 0.1), Vec3(0.2, 0.2, 0.2), {}}, 0, 0, Vec3::Zero(), Vec3::Zero()};
+  try {
+    build_model(lat, {m}, {a, tiny});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("body 'sliver' contains no particles"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelBuild, HalfSpacesCutTheBox) {
+  LatticeSpec lat;
+  lat.d = 1.0;
+  Material m{"rock", 1e9, 0.2, 2450};
+  // Keep z <= x: a wedge holding about half of a 10^3 box.
+  Body b{"wedge", {Vec3::Zero(), Vec3(10, 10, 10), {{Vec3::Zero(), Vec3(-1, 0, 1).normalized()}}}, 0, 0,
+         Vec3::Zero(), Vec3::Zero()};
+  const Model model = build_model(lat, {m}, {b});
+  for (const auto& x : model.particles.x0) EXPECT_LE(x.z(), x.x() + 1e-9);
+  EXPECT_EQ(model.particles.size(), 10 * 55);  // per y layer: sum_{i=1..10} i particles with z <= x
+}
+
+}  // namespace
+}  // namespace dlsm
