@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
     dlsm::io::CaseSpec spec = dlsm::io::load_case(case_file, overrides);
     if (check->parsed()) {
       const auto model = dlsm::build_case_model(spec);
+      dlsm::validate_selections(model, spec);
       std::printf("%s: OK (%d particles, %zu continuum bonds, %zu stages)\n", case_file.c_str(), model.particles.size(),
                   model.bonds.size(), spec.stages.size());
       return kOk;

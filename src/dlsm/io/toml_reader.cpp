@@ -26,6 +26,12 @@ std::string render(const toml::node& node) {
   std::ostringstream os;
   if (auto s = node.as_string())
     os << '"' << s->get() << '"';
+  else if (auto f = node.as_floating_point()) {
+    // Shortest form that reads back (0.6, not 0.59999999999999998), written as TOML writes floats.
+    std::string t = fmt::format("{}", f->get());
+    if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+    os << t;
+  }
   else if (node.is_table())
     os << "{table}";
   else if (auto a = node.as_array())
@@ -85,6 +91,13 @@ void TableReader::fail(std::string_view key, std::string_view expected) const {
 }
 
 void TableReader::fail_missing(std::string_view key, std::string_view what) const {
+  // A missing key is often a misspelt one: report the misspelling first.
+  for (const auto& [k, v] : table_) {
+    const std::string other(k.str());
+    if (!known_.count(other) && edit_distance(other, key) <= (key.size() >= 5 ? 2u : 1u))
+      throw InputError(fmt::format("unknown key '{}', did you mean '{}'? (the required key '{}' is missing: {})",
+                                   key_path(other), key, key_path(key), what));
+  }
   throw InputError(fmt::format("missing key '{}' (expected {})", key_path(key), what));
 }
 

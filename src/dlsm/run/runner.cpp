@@ -231,6 +231,16 @@ std::string format_reason(const char* r) { return r; }
 
 }  // namespace
 
+void validate_selections(const Model& model, const CaseSpec& c) {
+  (void)resolve_monitors(model, c);
+  StageState s;
+  for (const auto& st : c.stages) {
+    if (st.fixes) s.fixes = *st.fixes;
+    if (st.pressures) s.pressures = *st.pressures;
+    (void)make_conditions(model, s);
+  }
+}
+
 RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -247,15 +257,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   if (!(dt > 0) || !std::isfinite(dt)) throw InputError("the model has no bonds: no stable time step can be computed");
 
   // Resolve every selection before anything is written, so bad input stops the run cleanly.
+  validate_selections(model, c);
   std::vector<Monitor> monitors = resolve_monitors(model, c);
-  {
-    StageState s;
-    for (const auto& st : c.stages) {
-      if (st.fixes) s.fixes = *st.fixes;
-      if (st.pressures) s.pressures = *st.pressures;
-      (void)make_conditions(model, s);
-    }
-  }
 
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);

@@ -39,6 +39,10 @@ struct RunResult {
 // Builds the model of a validated case (refusing non-physical geometry) and reports derived values.
 Model build_case_model(const io::CaseSpec& c);
 
+// Resolves every selection (boundary conditions, loads, monitors) of every stage on the model; throws
+// InputError naming the first one that selects no particle. `dlsm check` and `run_case` both call it.
+void validate_selections(const Model& model, const io::CaseSpec& c);
+
 // Runs every stage of the case. Throws InputError for bad input found while building (e.g. a
 // selection with no particles) before any step runs; returns status "unstable" if the run blew up,
 // after writing all outputs up to that point.

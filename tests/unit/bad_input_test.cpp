@@ -1,0 +1,130 @@
+// Every class of bad input stops before anything runs, with a message naming the key, the value and
+// what was expected, and exit code 2.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "cli_support.hpp"
+
+namespace dlsm {
+namespace {
+
+const char* kValidCase = R"(title = "bad input probe"
+[lattice]
+type = "cubic2"
+particle_size = 1.0
+[materials.rock]
+E = 1.0e9
+nu = 0.2
+density = 2450.0
+[[bodies]]
+name = "block"
+material = "rock"
+box = { min = [0.0, 0.0, 0.0], max = [4.0, 4.0, 4.0] }
+[[output.monitors]]
+name = "top"
+face = "z+"
+[[stages]]
+name = "load"
+steps = 10
+[[stages.fix]]
+face = "z-"
+components = "z"
+[[stages.pressure]]
+face = "z+"
+value = 1.0e6
+)";
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  if (pos == std::string::npos) throw std::runtime_error("probe text not found: " + from);
+  return s.replace(pos, from.size(), to);
+}
+
+struct Probe {
+  const char* name;
+  std::string text;       // case file content
+  std::string extra;      // extra command-line arguments
+  std::vector<std::string> expect;  // substrings the message must contain
+};
+
+class BadInput : public ::testing::TestWithParam<Probe> {};
+
+TEST_P(BadInput, StopsWithClearMessageBeforeRunning) {
+  const Probe& p = GetParam();
+  const auto dir = testing::temp_dir(std::string("bad_") + p.name);
+  const auto file = dir / "case.toml";
+  std::ofstream(file) << p.text;
+  const auto out = dir / "out";
+  for (const char* cmd : {"check", "run"}) {
+    std::string args = std::string(cmd) + " '" + file.string() + "' " + p.extra;
+    if (std::string(cmd) == "run") args += " -q --out '" + out.string() + "'";
+    const auto r = testing::run_dlsm(args, dir / "log.txt");
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
+    for (const auto& s : p.expect) EXPECT_NE(r.output.find(s), std::string::npos) << cmd << " output: " << r.output << "\nmissing: " << s;
+    EXPECT_EQ(r.output.find("internal"), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out)) << "nothing may be written for bad input";
+  std::filesystem::remove_all(dir);
+}
+
+const std::string V = kValidCase;
+
+INSTANTIATE_TEST_SUITE_P(
+    Classes, BadInput,
+    ::testing::Values(
+        Probe{"unknown_key", replace(V, "density = 2450.0", "densty = 2450.0"), "",
+              {"unknown key 'materials.rock.densty'", "did you mean 'density'"}},
+        Probe{"unknown_top_level", V + "\n[solvr]\nsafety_factor = 0.3\n", "", {"unknown key 'solvr'", "did you mean 'solver'"}},
+        Probe{"missing_key", replace(V, "E = 1.0e9\n", ""), "", {"missing key 'materials.rock.E'", "Young's modulus"}},
+        Probe{"missing_stages", V.substr(0, V.find("[[stages]]")), "", {"missing key 'stages'"}},
+        Probe{"wrong_type", replace(V, "E = 1.0e9", "E = \"stiff\""), "",
+              {"materials.rock.E = \"stiff\"", "expected Young's modulus in Pa: a positive number"}},
+        Probe{"nu_out_of_range", replace(V, "nu = 0.2", "nu = 0.6"), "",
+              {"materials.rock.nu = 0.6", "Poisson's ratio", "(-1, 0.5)"}},
+        Probe{"negative_density", replace(V, "density = 2450.0", "density = -2450.0"), "",
+              {"materials.rock.density = -2450.0", "a positive number"}},
+        Probe{"negative_size", replace(V, "particle_size = 1.0", "particle_size = -1.0"), "",
+              {"lattice.particle_size = -1.0", "a positive number"}},
+        Probe{"inverted_box", replace(V, "max = [4.0, 4.0, 4.0]", "max = [4.0, -4.0, 4.0]"), "",
+              {"bodies[0].box.max", "positive size"}},
+        Probe{"body_without_particles",
+              V + "\n[[bodies]]\nname = \"sliver\"\nmaterial = \"rock\"\nbox = { min = [10.0, 0.0, 0.0], max = [10.2, 0.2, 0.2] }\n",
+              "", {"body 'sliver' contains no particles"}},
+        Probe{"unknown_material", replace(V, "material = \"rock\"", "material = \"rok\""), "",
+              {"bodies[0].material = \"rok\"", "did you mean \"rock\""}},
+        Probe{"bad_face", replace(V, "face = \"z-\"", "face = \"z*\""), "", {"stages[0].fix[0].face = \"z*\"", "one of"}},
+        Probe{"bad_components", replace(V, "components = \"z\"", "components = \"w\""), "",
+              {"stages[0].fix[0].components = \"w\"", "letters x, y, z"}},
+        Probe{"empty_region",
+              replace(V, "face = \"z-\"", "region = { min = [20.0, 20.0, 20.0], max = [21.0, 21.0, 21.0] }"), "",
+              {"stages[0].fix[0]", "contains no particle"}},
+        Probe{"no_stage_end", replace(V, "steps = 10\n", ""), "", {"stages[0]", "'duration'", "'until_ratio'"}},
+        Probe{"toml_syntax", replace(V, "nu = 0.2", "nu = = 0.2"), "", {"case.toml:7", "TOML syntax error"}},
+        Probe{"bad_override_index", V, "--set 'stages[3].steps=5'", {"--set 'stages[3].steps=5'", "not an index"}},
+        Probe{"override_wrong_value", V, "--set materials.rock.nu=abc", {"materials.rock.nu = \"abc\"", "Poisson's ratio"}},
+        Probe{"huge_model", replace(V, "particle_size = 1.0", "particle_size = 1.0e-4"), "",
+              {"lattice.particle_size = 0.0001", "particles", "GB of memory"}}),
+    [](const ::testing::TestParamInfo<Probe>& param_info) { return std::string(param_info.param.name); });
+
+TEST(BadInputFile, MissingCaseFile) {
+  const auto dir = testing::temp_dir("missing");
+  const auto r = testing::run_dlsm("check '" + (dir / "nope.toml").string() + "'", dir / "log.txt");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("nope.toml' does not exist"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(BadInputFile, ValidProbeIsAccepted) {
+  // The probes above differ from this case by one edit each, so each failure is due to that edit.
+  const auto dir = testing::temp_dir("valid");
+  std::ofstream(dir / "case.toml") << kValidCase;
+  const auto r = testing::run_dlsm("check '" + (dir / "case.toml").string() + "'", dir / "log.txt");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("OK (64 particles"), std::string::npos) << r.output;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dlsm
