@@ -9,6 +9,7 @@
 
 #include "dlsm/core/log.hpp"
 #include "dlsm/io/toml_reader.hpp"
+#include "dlsm/joints/joints.hpp"
 
 namespace dlsm::io {
 
@@ -90,6 +91,89 @@ Material read_material(TableReader& r, const std::string& name) {
   if (m.nu > 0.25)
     log::warn("{}: nu = {} > 0.25 gives negative shear springs (ks < 0); check stability", r.path(), m.nu);
   return m;
+}
+
+Check friction_angle() { return in_range(0.0, 90.0, false, true); }
+
+JointProperties read_joint_properties(TableReader& r) {
+  JointProperties p;
+  p.kn = r.number("kn", positive(), "joint normal stiffness in Pa/m");
+  p.ks = r.number("ks", positive(), "joint shear stiffness in Pa/m");
+  p.friction_deg = r.number("friction", friction_angle(), "friction angle in degrees");
+  p.cohesion = r.number_or("cohesion", 0.0, non_negative(), "cohesion in Pa");
+  p.tensile_strength = r.number_or("tensile_strength", 0.0, non_negative(), "tensile strength in Pa");
+  p.dilation_deg = r.number_or("dilation", 0.0, friction_angle(), "dilation angle in degrees (law \"urd\")");
+  p.dilation_limit = r.number_or("dilation_limit", kInf, positive(), "shear deformation at which dilation stops, m");
+  return p;
+}
+
+// The surfaces of one [[joints]] entry: exactly one geometry key.
+std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std::string& name, const Vec3& lo,
+                                                      const Vec3& hi, const std::filesystem::path& base_dir) {
+  const char* kinds[] = {"plane", "disc", "polygon", "set", "mesh"};
+  std::string kind;
+  int found = 0;
+  for (const char* k : kinds)
+    if (r.has(k)) {
+      kind = k;
+      ++found;
+    }
+  if (found != 1)
+    throw InputError(fmt::format("{}: expected exactly one of 'plane', 'disc', 'polygon', 'set', 'mesh' (found {})",
+                                 r.path(), found));
+  auto g = r.table(kind);
+  std::vector<joints::JointSurface> out;
+  auto orientation = [&](double& dip, double& dd, Vec3& point, const char* point_key) {
+    dip = g.number("dip", in_range(0.0, 90.0, false, false), "dip in degrees (0-90)");
+    dd = g.number("dip_direction", in_range(0.0, 360.0, false, false), "dip direction in degrees clockwise from North (+y)");
+    point = g.vec3(point_key, "a point on the joint, m");
+  };
+  double dip = 0, dd = 0;
+  Vec3 point = Vec3::Zero();
+  if (kind == "plane") {
+    orientation(dip, dd, point, "point");
+    out.push_back({name, joints::plane_in_box(dip, dd, point, lo, hi)});
+  } else if (kind == "disc") {
+    orientation(dip, dd, point, "centre");
+    const double radius = g.number("radius", positive(), "disc radius, m");
+    const auto segments = g.integer_or("segments", 64, integer_at_least(3), "number of sides of the disc polygon");
+    out.push_back({name, joints::disc(dip, dd, point, radius, lo, hi, static_cast<int>(segments))});
+  } else if (kind == "polygon") {
+    std::vector<Vec3> vertices;
+    const auto flat = g.numbers_nested("vertices", "polygon vertices [[x, y, z], ...], m");
+    for (const auto& v : flat) vertices.push_back(v);
+    if (vertices.size() < 3) g.fail("vertices", "at least 3 vertices [[x, y, z], ...]");
+    out.push_back({name, joints::polygon(vertices, lo, hi)});
+  } else if (kind == "set") {
+    orientation(dip, dd, point, "point");
+    const double spacing = g.number("spacing", positive(), "spacing between the planes of the set, m");
+    joints::JointSetOptions opt;
+    opt.max_count = static_cast<int>(g.integer_or("count", 0, integer_at_least(0), "number of planes (0: fill the model)"));
+    out = joints::joint_set(name, dip, dd, point, spacing, lo, hi, opt);
+  } else {
+    std::filesystem::path file = g.string("file", "path of an STL or OBJ file, relative to the case file");
+    if (file.is_relative()) file = base_dir / file;
+    try {
+      auto res = joints::read_mesh(file.string());
+      for (const auto& w : res.warnings) log::warn("{}: {}", g.path(), w);
+      if (res.degenerate_dropped > 0)
+        log::warn("{}: dropped {} degenerate triangles of '{}'", g.path(), res.degenerate_dropped, file.string());
+      out.push_back({name, std::move(res.triangles)});
+    } catch (const joints::MeshError& e) {
+      throw InputError(fmt::format("{}.file = \"{}\": {}", g.path(), file.string(), e.what()));
+    }
+  }
+  g.finish();
+  std::size_t tris = 0;
+  for (auto& s : out) {
+    const std::size_t dropped = joints::drop_degenerate(s.triangles);
+    if (dropped) log::warn("joint '{}': dropped {} degenerate triangles", s.name, dropped);
+    tris += s.triangles.size();
+  }
+  if (tris == 0)
+    throw InputError(fmt::format("{}: joint '{}' has no triangle inside the model's box [{}, {}, {}]-[{}, {}, {}]",
+                                 r.path(), name, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
+  return out;
 }
 
 }  // namespace
@@ -182,11 +266,12 @@ CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::str
                                  e.description()));
   }
   for (const auto& o : overrides) apply_override(t, o);
-  return parse_case(std::move(t));
+  return parse_case(std::move(t), file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path());
 }
 
-CaseSpec parse_case(toml::table input) {
+CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   CaseSpec c;
+  c.base_dir = base_dir;
   c.input = input;
   TableReader root(c.input, "");
   c.title = root.string_or("title", "dlsm case", "a title for the case");
@@ -251,6 +336,27 @@ CaseSpec parse_case(toml::table input) {
     }
   }
 
+  {
+    Vec3 lo = c.bodies.front().shape.lo, hi = c.bodies.front().shape.hi;
+    for (const auto& b : c.bodies) {
+      lo = lo.cwiseMin(b.shape.lo);
+      hi = hi.cwiseMax(b.shape.hi);
+    }
+    std::set<std::string> names;
+    for (auto& j : root.tables("joints")) {
+      Joint jt;
+      jt.name = j.string("name", "the joint's name");
+      if (names.count(jt.name)) j.fail("name", "a name not used by another joint");
+      names.insert(jt.name);
+      jt.law = j.choice("law", {"mohr_coulomb", "urd"}, std::string("mohr_coulomb")) == "urd" ? JointLawKind::kURD
+                                                                                            : JointLawKind::kMohrCoulomb;
+      jt.props = read_joint_properties(j);
+      jt.surfaces = read_joint_geometry(j, jt.name, lo, hi, c.base_dir);
+      j.finish();
+      c.joints.push_back(std::move(jt));
+    }
+  }
+
   if (auto s = root.optional_table("solver")) {
     c.safety_factor = s->number_or("safety_factor", 0.5, in_range(0.0, 2.0, true, false),
                                    "fraction of the estimated critical time step");
@@ -263,6 +369,10 @@ CaseSpec parse_case(toml::table input) {
     c.output.snapshot_every = o->integer_or("snapshot_every", 0, integer_at_least(0),
                                             "steps between VTK frames (0: one frame at the end of each stage)");
     c.output.vtk = o->boolean_or("vtk", true);
+    const std::string bonds = o->choice("bonds", {"none", "joints_and_broken", "all"}, std::string("joints_and_broken"));
+    c.output.bonds = bonds == "none" ? OutputSpec::Bonds::kNone
+                     : bonds == "all" ? OutputSpec::Bonds::kAll
+                                      : OutputSpec::Bonds::kJointsAndBroken;
     std::set<std::string> names;
     for (auto& m : o->tables("monitors")) {
       MonitorSpec ms;
@@ -352,6 +462,29 @@ CaseSpec parse_case(toml::table input) {
         st.material_changes[name] = ch;
       }
       mats->finish();
+    }
+    if (auto jts = s.optional_table("joints")) {
+      std::set<std::string> joint_names;
+      for (const auto& jt : c.joints) joint_names.insert(jt.name);
+      for (const auto& name : jts->keys()) {
+        jts->mark(name);
+        if (!joint_names.count(name)) {
+          const std::string near = nearest(name, joint_names);
+          jts->fail(name, fmt::format("the name of a joint{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+        }
+        auto jt = jts->table(name);
+        JointChange ch;
+        ch.kn = jt.optional_number("kn", positive(), "joint normal stiffness in Pa/m");
+        ch.ks = jt.optional_number("ks", positive(), "joint shear stiffness in Pa/m");
+        ch.friction = jt.optional_number("friction", friction_angle(), "friction angle in degrees");
+        ch.cohesion = jt.optional_number("cohesion", non_negative(), "cohesion in Pa");
+        ch.tensile_strength = jt.optional_number("tensile_strength", non_negative(), "tensile strength in Pa");
+        ch.dilation = jt.optional_number("dilation", friction_angle(), "dilation angle in degrees");
+        ch.dilation_limit = jt.optional_number("dilation_limit", positive(), "shear deformation at which dilation stops, m");
+        jt.finish();
+        st.joint_changes[name] = ch;
+      }
+      jts->finish();
     }
     s.finish();
     c.stages.push_back(st);

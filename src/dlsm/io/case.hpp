@@ -43,6 +43,10 @@ struct MaterialChange {
   std::optional<double> E, nu, density, un_star, us_star;
 };
 
+struct JointChange {
+  std::optional<double> kn, ks, tensile_strength, cohesion, friction, dilation, dilation_limit;
+};
+
 struct StageSpec {
   std::string name;
   std::optional<double> duration;
@@ -56,6 +60,7 @@ struct StageSpec {
   std::optional<std::vector<FixSpec>> fixes;
   std::optional<std::vector<PressureSpec>> pressures;
   std::map<std::string, MaterialChange> material_changes;
+  std::map<std::string, JointChange> joint_changes;
 };
 
 struct MonitorSpec {
@@ -69,6 +74,7 @@ struct OutputSpec {
   long long history_every = 100;
   long long snapshot_every = 0;  // steps; 0: a frame at the end of each stage only
   bool vtk = true;
+  enum class Bonds { kNone, kJointsAndBroken, kAll } bonds = Bonds::kJointsAndBroken;  // bond frames
   std::vector<MonitorSpec> monitors;
 };
 
@@ -77,16 +83,19 @@ struct CaseSpec {
   LatticeSpec lattice;
   std::vector<Material> materials;
   std::vector<Body> bodies;
+  std::vector<Joint> joints;
   double safety_factor = 0.5;
   std::optional<double> time_step;
   std::vector<StageSpec> stages;
   OutputSpec output;
   toml::table input;  // the input after --set overrides, for the resolved copy
+  std::filesystem::path base_dir = ".";
 };
 
 // Reads and validates a case file, applying overrides ("key.path=value") first.
 CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
-CaseSpec parse_case(toml::table input);
+// base_dir resolves relative paths in the case (mesh files).
+CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir = ".");
 
 // Applies one "a.b[0].c=value" override to a TOML table. The value is parsed as TOML; if it is not
 // valid TOML it is taken as a string.

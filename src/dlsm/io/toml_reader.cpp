@@ -217,6 +217,26 @@ std::vector<double> TableReader::numbers(std::string_view key, std::string_view 
   return out;
 }
 
+std::vector<Vec3> TableReader::numbers_nested(std::string_view key, std::string_view what) {
+  const toml::node* n = node(key);
+  if (!n) fail_missing(key, fmt::format("{}", what));
+  const auto* a = n->as_array();
+  if (!a) fail(key, what);
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const auto* v = a->get(k)->as_array();
+    if (!v || v->size() != 3) fail(key, what);
+    Vec3 x = Vec3::Zero();
+    for (std::size_t c = 0; c < 3; ++c) {
+      auto num = as_number(*v->get(c));
+      if (!num || !std::isfinite(*num)) fail(key, what);
+      x[static_cast<Eigen::Index>(c)] = *num;
+    }
+    out.push_back(x);
+  }
+  return out;
+}
+
 TableReader TableReader::table(std::string_view key) {
   auto t = optional_table(key);
   if (!t) fail_missing(key, "a table [" + key_path(key) + "]");

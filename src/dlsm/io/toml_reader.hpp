@@ -51,6 +51,8 @@ class TableReader {
   Vec3 vec3(std::string_view key, std::string_view what);
   std::optional<Vec3> optional_vec3(std::string_view key, std::string_view what);
   std::vector<double> numbers(std::string_view key, std::string_view what);
+  // An array of [x, y, z] arrays.
+  std::vector<Vec3> numbers_nested(std::string_view key, std::string_view what);
 
   TableReader table(std::string_view key);  // required sub-table
   std::optional<TableReader> optional_table(std::string_view key);

@@ -139,15 +139,16 @@ ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, d
   return b;
 }
 
-void color_bonds(ContinuumBonds& b, Index n_particles) {
+std::vector<std::size_t> color_order(const std::vector<Index>& bi, const std::vector<Index>& bj, Index n_particles,
+                                     std::vector<std::size_t>& begin) {
   constexpr std::size_t kMaxColors = 128;
   std::vector<std::bitset<kMaxColors>> used(static_cast<std::size_t>(n_particles));
-  const std::size_t m = b.size();
+  const std::size_t m = bi.size();
   std::vector<std::uint8_t> color(m);
   std::size_t ncolors = 0;
   for (std::size_t e = 0; e < m; ++e) {
-    auto& ui = used[static_cast<std::size_t>(b.i[e])];
-    auto& uj = used[static_cast<std::size_t>(b.j[e])];
+    auto& ui = used[static_cast<std::size_t>(bi[e])];
+    auto& uj = used[static_cast<std::size_t>(bj[e])];
     const auto both = ui | uj;
     std::size_t c = 0;
     while (c < kMaxColors && both.test(c)) ++c;
@@ -157,24 +158,24 @@ void color_bonds(ContinuumBonds& b, Index n_particles) {
     color[e] = static_cast<std::uint8_t>(c);
     ncolors = std::max(ncolors, c + 1);
   }
-  // Stable counting sort by colour keeps lattice order inside each colour.
-  std::vector<std::size_t> begin(ncolors + 1, 0);
+  // Stable counting sort by colour keeps the input order inside each colour.
+  begin.assign(ncolors + 1, 0);
   for (std::size_t e = 0; e < m; ++e) ++begin[color[e] + 1];
   for (std::size_t c = 0; c < ncolors; ++c) begin[c + 1] += begin[c];
   std::vector<std::size_t> pos(begin.begin(), begin.end() - 1);
-  std::vector<std::size_t> perm(m);
-  for (std::size_t e = 0; e < m; ++e) perm[pos[color[e]]++] = e;
-  auto permute = [&](auto& arr) {
-    auto copy = arr;
-    for (std::size_t k = 0; k < m; ++k) arr[k] = copy[perm[k]];
-  };
-  permute(b.i);
-  permute(b.j);
-  permute(b.dir);
-  permute(b.law);
-  permute(b.state);
-  b.color_begin = begin;
-  if (m == 0) b.color_begin = {0, 0};
+  std::vector<std::size_t> order(m);
+  for (std::size_t e = 0; e < m; ++e) order[pos[color[e]]++] = e;
+  if (m == 0) begin = {0, 0};
+  return order;
+}
+
+void color_bonds(ContinuumBonds& b, Index n_particles) {
+  const auto order = color_order(b.i, b.j, n_particles, b.color_begin);
+  apply_order(b.i, order);
+  apply_order(b.j, order);
+  apply_order(b.dir, order);
+  apply_order(b.law, order);
+  apply_order(b.state, order);
 }
 
 }  // namespace dlsm

@@ -49,8 +49,21 @@ std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, co
 // ordered by i then j. Returns the bonds with directions deduplicated into a table; not coloured.
 ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d);
 
-// Greedy edge colouring: reorders the bonds so that each colour is contiguous and no two bonds of one
-// colour share a particle. Deterministic.
+// Greedy edge colouring of the pairs (i[e], j[e]): returns the order in which to store them so that each
+// colour is contiguous (colour c spans [begin[c], begin[c+1])) and no two pairs of one colour share a
+// particle. Deterministic; keeps the input order inside a colour.
+std::vector<std::size_t> color_order(const std::vector<Index>& i, const std::vector<Index>& j, Index n_particles,
+                                     std::vector<std::size_t>& begin);
+
+// Reorders arr by order (arr'[k] = arr[order[k]]).
+template <class T>
+void apply_order(std::vector<T>& arr, const std::vector<std::size_t>& order) {
+  std::vector<T> copy(arr.size());
+  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = std::move(arr[order[k]]);
+  arr = std::move(copy);
+}
+
+// Colours the continuum bonds (see color_order).
 void color_bonds(ContinuumBonds& bonds, Index n_particles);
 
 }  // namespace dlsm

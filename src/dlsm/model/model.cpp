@@ -6,6 +6,8 @@
 #include <map>
 
 #include "dlsm/core/error.hpp"
+#include "dlsm/core/log.hpp"
+#include "dlsm/joints/cutting.hpp"
 #include "dlsm/physics/kernels.hpp"
 #include "dlsm/physics/stiffness.hpp"
 
@@ -27,7 +29,101 @@ void Model::update_materials() {
   }
 }
 
-Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, std::vector<Body> bodies) {
+void Model::update_joint_laws() {
+  mc_laws.clear();
+  urd_laws.clear();
+  // Law index k of a group is the k-th joint of that law kind.
+  for (const auto& jt : joints) {
+    if (jt.law == JointLawKind::kMohrCoulomb)
+      mc_laws.emplace_back(jt.props);
+    else
+      urd_laws.emplace_back(jt.props);
+  }
+}
+
+namespace {
+
+// Moves the continuum bonds cut by a joint triangle into the joint bond groups.
+void cut_joints(Model& m) {
+  auto& b = m.bonds;
+  std::vector<joints::JointSurface> surfaces;
+  std::vector<std::size_t> owner;
+  for (std::size_t k = 0; k < m.joints.size(); ++k)
+    for (const auto& s : m.joints[k].surfaces) {
+      surfaces.push_back(s);
+      owner.push_back(k);
+    }
+  const auto cut = joints::cut_bonds(m.particles.x0, b.i, b.j, surfaces);
+  for (std::size_t s = 0; s < surfaces.size(); ++s) {
+    auto& jt = m.joints[owner[s]];
+    jt.triangles += cut.joints[s].triangles;
+    jt.bonds_cut += cut.joints[s].bonds_cut;
+    jt.represented_area += cut.joints[s].represented_area;
+    jt.triangles_without_bonds += cut.joints[s].triangles_without_bonds;
+    jt.area_in_model += joints::area_inside_box(surfaces[s].triangles, m.box_lo, m.box_hi);
+  }
+  // Law index of each joint within its group.
+  std::vector<std::uint16_t> law_index(m.joints.size());
+  std::uint16_t n_mc = 0, n_urd = 0;
+  for (std::size_t k = 0; k < m.joints.size(); ++k)
+    law_index[k] = m.joints[k].law == JointLawKind::kMohrCoulomb ? n_mc++ : n_urd++;
+
+  ContinuumBonds kept;
+  kept.directions = b.directions;
+  for (std::size_t e = 0; e < b.size(); ++e) {
+    if (cut.joint[e] < 0) {
+      kept.i.push_back(b.i[e]);
+      kept.j.push_back(b.j[e]);
+      kept.dir.push_back(b.dir[e]);
+      kept.law.push_back(b.law[e]);
+      kept.state.push_back(b.state[e]);
+      continue;
+    }
+    const std::size_t k = owner[static_cast<std::size_t>(cut.joint[e])];
+    auto& g = m.joints[k].law == JointLawKind::kMohrCoulomb ? m.joint_mc : m.joint_urd;
+    g.i.push_back(b.i[e]);
+    g.j.push_back(b.j[e]);
+    g.joint.push_back(static_cast<std::uint16_t>(k));
+    g.law.push_back(law_index[k]);
+    g.triangle.push_back(cut.triangle[e]);
+    g.normal.push_back(cut.normal[e]);
+    g.area.push_back(cut.area[e]);
+    g.state.emplace_back();
+  }
+  kept.color_begin = {0, kept.i.size()};
+  b = std::move(kept);
+
+  for (const auto& jt : m.joints) {
+    if (jt.bonds_cut == 0)
+      throw InputError(fmt::format(
+          "joint '{}' cuts no bond: none of its {} triangles crosses a bond between two particles (expected a "
+          "surface that passes between particle centres inside the model, box [{}, {}, {}]-[{}, {}, {}])",
+          jt.name, jt.triangles, m.box_lo.x(), m.box_lo.y(), m.box_lo.z(), m.box_hi.x(), m.box_hi.y(), m.box_hi.z()));
+    if (jt.triangles_without_bonds > 0)
+      log::warn("joint '{}': {} of its {} triangles cut no bond (outside the model, or finer than the particle "
+                "size); their area is not represented",
+                jt.name, jt.triangles_without_bonds, jt.triangles);
+    log::info("joint '{}': {} triangles, {} bonds cut, represented area {:.6g} m^2 (area inside the model {:.6g} m^2)",
+              jt.name, jt.triangles, jt.bonds_cut, jt.represented_area, jt.area_in_model);
+  }
+}
+
+void color_joint_bonds(JointBonds& g, Index n) {
+  const auto order = color_order(g.i, g.j, n, g.color_begin);
+  apply_order(g.i, order);
+  apply_order(g.j, order);
+  apply_order(g.joint, order);
+  apply_order(g.law, order);
+  apply_order(g.triangle, order);
+  apply_order(g.normal, order);
+  apply_order(g.area, order);
+  apply_order(g.state, order);
+}
+
+}  // namespace
+
+Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, std::vector<Body> bodies,
+                  std::vector<Joint> joints) {
   Model m;
   m.lattice = lattice;
   m.constants = lattice_constants(lattice);
@@ -41,6 +137,10 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
     lo = lo.cwiseMin(b.shape.lo);
     hi = hi.cwiseMax(b.shape.hi);
   }
+  m.box_lo = lo;
+  m.box_hi = hi;
+  m.joints = std::move(joints);
+  DLSM_CHECK(m.joints.size() < 65535, "too many joints");
   // One lattice for the whole model, anchored at the lower corner of the union of the bodies' boxes,
   // so touching bodies share lattice planes.
   const auto pts = lattice_points(lattice, lo, lo, hi);
@@ -110,7 +210,11 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   }
   m.laws.resize(m.law_pairs.size());
   m.update_materials();
+  if (!m.joints.empty()) cut_joints(m);
+  m.update_joint_laws();
   color_bonds(m.bonds, p.size());
+  color_joint_bonds(m.joint_mc, p.size());
+  color_joint_bonds(m.joint_urd, p.size());
   compute_moment_inverse(p, m.bonds);
   return m;
 }

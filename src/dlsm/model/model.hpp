@@ -6,6 +6,7 @@
 
 #include "dlsm/lattice/lattice.hpp"
 #include "dlsm/model/bonds.hpp"
+#include "dlsm/model/joint_bonds.hpp"
 #include "dlsm/model/particles.hpp"
 #include "dlsm/physics/laws.hpp"
 
@@ -38,6 +39,16 @@ struct Model {
   std::vector<ElastoBrittle> laws;            // one per material pair present in the bonds
   std::vector<std::pair<int, int>> law_pairs;  // (material a <= material b) of each law
   Vec3 lo, hi;                                 // bounding box of all particle centres
+  Vec3 box_lo, box_hi;                         // bounding box of the bodies' shapes
+
+  std::vector<Joint> joints;
+  JointBonds joint_mc;   // joint bonds with the Mohr-Coulomb law (Eqs. 29-32)
+  JointBonds joint_urd;  // joint bonds with the URD law (Eqs. 33-43)
+  std::vector<MohrCoulombJoint> mc_laws;  // one per joint, indexed by JointBonds::law
+  std::vector<URDJoint> urd_laws;
+
+  // Rebuilds the joint laws from Model::joints[k].props (after a stage changes them).
+  void update_joint_laws();
 
   // Recomputes spring stiffness and masses from the current material values (after a stage changes them).
   void update_materials();
@@ -45,8 +56,10 @@ struct Model {
 };
 
 // Generates the particles of every body (a lattice point belongs to the first body that contains it),
-// their bonds, colours and laws, and the local-strain moment matrices. Throws InputError for a body
-// with no particles.
-Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, std::vector<Body> bodies);
+// their bonds, cuts the bonds crossed by the joints' triangles into joint bonds, colours both kinds and
+// computes the local-strain moment matrices (continuum bonds only). Throws InputError for a body with no
+// particles and for a joint that cuts no bond.
+Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, std::vector<Body> bodies,
+                  std::vector<Joint> joints = {});
 
 }  // namespace dlsm

@@ -42,6 +42,13 @@ void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e) {
   }
 }
 
+std::vector<Sym3> virial_to_stress(const Particles& p, const std::vector<Mat3>& acc) {
+  std::vector<Sym3> s(acc.size());
+#pragma omp parallel for schedule(static) if (s.size() > kParallelMin)
+  for (std::size_t i = 0; i < s.size(); ++i) s[i] = Sym3::from(acc[i] / (2.0 * p.volume[i]));
+  return s;
+}
+
 void compute_strain(Particles& p, const ContinuumBonds& b) {
   const std::size_t n = p.x0.size();
 #pragma omp parallel for schedule(static) if (n > kParallelMin)

@@ -12,14 +12,15 @@
 
 #include "dlsm/core/parallel.hpp"
 #include "dlsm/model/bonds.hpp"
+#include "dlsm/model/joint_bonds.hpp"
 #include "dlsm/model/particles.hpp"
 #include "dlsm/physics/laws.hpp"
 
 namespace dlsm {
 
-// Calls fn(e) for every bond, colour by colour, in parallel inside a colour.
-template <class Fn>
-void for_each_bond_by_color(const ContinuumBonds& b, Fn&& fn) {
+// Calls fn(e) for every bond of b (continuum or joint bonds), colour by colour, in parallel inside a colour.
+template <class Bonds, class Fn>
+void for_each_bond_by_color(const Bonds& b, Fn&& fn) {
   const std::size_t ncol = b.colors();
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t c = 0; c < ncol; ++c) {
@@ -91,13 +92,83 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
   std::sort(newly_broken.begin(), newly_broken.end());
 }
 
+DLSM_INLINE JointKinematics joint_kinematics(const Particles& p, const JointBonds& g, std::size_t e) {
+  return {p.u[static_cast<std::size_t>(g.j[e])] - p.u[static_cast<std::size_t>(g.i[e])], g.normal[e], g.area[e]};
+}
+
+struct JointEvent {
+  std::size_t bond;
+  std::uint8_t event;  // kJointBrokeTension or kJointBrokeShear
+};
+
+// Adds the joint bond forces (Eqs. 9-11 with the joint law) to p.f and updates their history. Bonds that
+// break are appended to events in increasing bond order.
+template <JointLaw Law>
+void add_joint_forces(Particles& p, JointBonds& g, const std::vector<Law>& laws, std::vector<JointEvent>& events,
+                      std::vector<double>* magnitude) {
+  if (g.size() == 0) return;
+  const int nthreads = omp_get_max_threads();
+  std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(nthreads));
+  const std::size_t ncol = g.colors();
+#pragma omp parallel if (g.size() > kParallelMin)
+  {
+    auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+    for (std::size_t c = 0; c < ncol; ++c) {
+      const std::size_t e0 = g.color_begin[c], e1 = g.color_begin[c + 1];
+#pragma omp for schedule(static)
+      for (std::size_t e = e0; e < e1; ++e) {
+        const auto i = static_cast<std::size_t>(g.i[e]);
+        const auto j = static_cast<std::size_t>(g.j[e]);
+        assert(g.law[e] < laws.size());
+        const JointResponse r = laws[g.law[e]].respond(joint_kinematics(p, g, e), g.state[e]);
+        if (r.event != kJointNoEvent) mine.push_back({e, r.event});
+        g.state[e] = r.state;
+        p.f[i] += r.force;
+        p.f[j] -= r.force;
+        if (magnitude) {
+          const double m = r.force.norm();
+          (*magnitude)[i] += m;
+          (*magnitude)[j] += m;
+        }
+      }
+    }
+  }
+  std::size_t first = events.size();
+  for (auto& v : found) events.insert(events.end(), v.begin(), v.end());
+  std::sort(events.begin() + static_cast<std::ptrdiff_t>(first), events.end(),
+            [](const JointEvent& a, const JointEvent& b) { return a.bond < b.bond; });
+}
+
+// Elastic energy stored in the joint bonds.
+template <JointLaw Law>
+double joint_energy(const Particles& p, const JointBonds& g, const std::vector<Law>& laws) {
+  return deterministic_sum(g.size(), [&](std::size_t e) { return laws[g.law[e]].energy(joint_kinematics(p, g, e), g.state[e]); });
+}
+
+// Adds the joint bonds' share of the virial stress (see particle_stress) to acc (unscaled by volume).
+template <JointLaw Law>
+void add_joint_virial(const Particles& p, const JointBonds& g, const std::vector<Law>& laws, std::vector<Mat3>& acc) {
+  for_each_bond_by_color(g, [&](std::size_t e) {
+    const auto i = static_cast<std::size_t>(g.i[e]);
+    const auto j = static_cast<std::size_t>(g.j[e]);
+    // respond() is pure: evaluating it again for output does not change the history.
+    const Vec3 f = laws[g.law[e]].respond(joint_kinematics(p, g, e), g.state[e]).force;
+    const Mat3 fx = f * (p.x0[j] - p.x0[i]).transpose();
+    acc[i] += fx;
+    acc[j] += fx;
+  });
+}
+
 // Elastic energy stored in the continuum bonds (deterministic sum).
 template <ContinuumLaw Law>
 double bond_energy(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws);
 
-// Virial stress of each particle, tension positive: sigma_i = 1/(2 V_i) sum_b F_ij (x) (x_j - x_i).
+// Virial sums of the continuum bonds, sum_b F_ij (x) (x_j - x_i) per particle.
 template <ContinuumLaw Law>
-std::vector<Sym3> particle_stress(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws);
+std::vector<Mat3> continuum_virial(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws);
+
+// Virial stress of each particle, tension positive: sigma_i = 1/(2 V_i) sum_b F_ij (x) (x_j - x_i).
+std::vector<Sym3> virial_to_stress(const Particles& p, const std::vector<Mat3>& acc);
 
 }  // namespace dlsm
 

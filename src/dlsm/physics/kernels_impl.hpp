@@ -11,7 +11,7 @@ double bond_energy(const Particles& p, const ContinuumBonds& b, const std::vecto
 }
 
 template <ContinuumLaw Law>
-std::vector<Sym3> particle_stress(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws) {
+std::vector<Mat3> continuum_virial(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws) {
   std::vector<Mat3> acc(p.x0.size(), Mat3::Zero());
   for_each_bond_by_color(b, [&](std::size_t e) {
     const auto i = static_cast<std::size_t>(b.i[e]);
@@ -22,10 +22,7 @@ std::vector<Sym3> particle_stress(const Particles& p, const ContinuumBonds& b, c
     acc[i] += fx;  // on j: (-f) (x) (-(dx)) is the same tensor
     acc[j] += fx;
   });
-  std::vector<Sym3> s(p.x0.size());
-#pragma omp parallel for schedule(static) if (s.size() > kParallelMin)
-  for (std::size_t i = 0; i < s.size(); ++i) s[i] = Sym3::from(acc[i] / (2.0 * p.volume[i]));
-  return s;
+  return acc;
 }
 
 }  // namespace dlsm

@@ -24,9 +24,10 @@ using io::Selection;
 using io::StageSpec;
 
 Model build_case_model(const CaseSpec& c) {
-  Model m = build_model(c.lattice, c.materials, c.bodies);
-  log::info("model: {} particles, {} continuum bonds in {} colours, {} bodies", m.particles.size(), m.bonds.size(),
-            m.bonds.colors(), m.bodies.size());
+  Model m = build_model(c.lattice, c.materials, c.bodies, c.joints);
+  log::info("model: {} particles, {} continuum bonds in {} colours, {} joint bonds, {} bodies, {} joints",
+            m.particles.size(), m.bonds.size(), m.bonds.colors(), m.joint_mc.size() + m.joint_urd.size(),
+            m.bodies.size(), m.joints.size());
   return m;
 }
 
@@ -106,6 +107,26 @@ Conditions make_conditions(const Model& m, const StageState& s) {
   return c;
 }
 
+void apply_joint_changes(Model& m, const StageSpec& st) {
+  if (st.joint_changes.empty()) return;
+  for (auto& jt : m.joints) {
+    auto it = st.joint_changes.find(jt.name);
+    if (it == st.joint_changes.end()) continue;
+    const auto& ch = it->second;
+    auto& p = jt.props;
+    if (ch.kn) p.kn = *ch.kn;
+    if (ch.ks) p.ks = *ch.ks;
+    if (ch.friction) p.friction_deg = *ch.friction;
+    if (ch.cohesion) p.cohesion = *ch.cohesion;
+    if (ch.tensile_strength) p.tensile_strength = *ch.tensile_strength;
+    if (ch.dilation) p.dilation_deg = *ch.dilation;
+    if (ch.dilation_limit) p.dilation_limit = *ch.dilation_limit;
+    log::info("stage '{}': joint '{}' now kn = {}, ks = {}, friction = {} deg, cohesion = {}, tensile strength = {}",
+              st.name, jt.name, p.kn, p.ks, p.friction_deg, p.cohesion, p.tensile_strength);
+  }
+  m.update_joint_laws();
+}
+
 void apply_material_changes(Model& m, const StageSpec& st) {
   if (st.material_changes.empty()) return;
   for (auto& mat : m.materials) {
@@ -153,6 +174,17 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
   toml::table bodies;
   for (const auto& b : m.bodies) bodies.insert(b.name, toml::table{{"particles", static_cast<int64_t>(b.count)}});
   d.insert("bodies", std::move(bodies));
+  if (!m.joints.empty()) {
+    d.insert("joint_bonds", static_cast<int64_t>(m.joint_mc.size() + m.joint_urd.size()));
+    toml::table jts;
+    for (const auto& jt : m.joints)
+      jts.insert(jt.name, toml::table{{"triangles", static_cast<int64_t>(jt.triangles)},
+                                      {"bonds_cut", static_cast<int64_t>(jt.bonds_cut)},
+                                      {"represented_area", jt.represented_area},
+                                      {"area_in_model", jt.area_in_model},
+                                      {"triangles_without_bonds", static_cast<int64_t>(jt.triangles_without_bonds)}});
+    d.insert("joints", std::move(jts));
+  }
   return d;
 }
 
@@ -162,20 +194,38 @@ class Outputs {
       : dir_(dir), case_(c), monitors_(std::move(monitors)), pvd_(dir / "particles.pvd") {
     history_.open(dir / "history.csv", std::ios::trunc);
     if (!history_) throw RuntimeError(fmt::format("cannot create '{}': {}", (dir / "history.csv").string(), std::strerror(errno)));
-    history_ << "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_bonds";
+    history_ << "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
+                "sliding_joint";
     for (const auto& mon : monitors_)
       for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz"}) history_ << ',' << mon.name << '.' << f;
     history_ << '\n';
     broken_.open(dir / "broken_bonds.csv", std::ios::trunc);
     broken_ << "step,time,x,y,z,mode,kind\n";
     if (c.output.vtk) fs::create_directories(dir / "vtk");
-    (void)m;
+    if (c.output.vtk && !m.joints.empty()) write_joints(m);
+  }
+
+  // Joint surfaces as triangles, with the number of bonds each triangle cut (n^TC).
+  void write_joints(const Model& m) {
+    std::vector<Vec3> pts;
+    std::vector<std::array<std::int32_t, 3>> tris;
+    std::vector<std::int32_t> joint_id;
+    for (std::size_t k = 0; k < m.joints.size(); ++k)
+      for (const auto& s : m.joints[k].surfaces)
+        for (const auto& t : s.triangles) {
+          const auto base = static_cast<std::int32_t>(pts.size());
+          pts.insert(pts.end(), {t.a, t.b, t.c});
+          tris.push_back({base, base + 1, base + 2});
+          joint_id.push_back(static_cast<std::int32_t>(k));
+        }
+    io::write_triangles_vtu(dir_ / "joints.vtu", pts, tris, {io::int32_array("joint", joint_id)});
   }
 
   void history_row(const Solver& s, const std::string& stage, const Metrics& mt) {
     const auto& p = s.model().particles;
-    history_ << fmt::format("{},{:.10g},{},{:.10g},{:.10g},{:.6g},{}", s.steps(), s.time(), stage, mt.kinetic_energy,
-                            mt.strain_energy, mt.unbalanced_ratio, mt.broken_bonds);
+    history_ << fmt::format("{},{:.10g},{},{:.10g},{:.10g},{:.6g},{},{},{}", s.steps(), s.time(), stage,
+                            mt.kinetic_energy, mt.strain_energy, mt.unbalanced_ratio, mt.broken_bonds,
+                            mt.broken_joint_bonds, mt.sliding_joint_bonds);
     for (const auto& mon : monitors_) {
       const auto [u, v] = monitor_values(p, mon);
       history_ << fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", u.x(), u.y(), u.z(), v.x(), v.y(), v.z());
@@ -186,10 +236,20 @@ class Outputs {
   void broken(const Solver& s) {
     const auto& m = s.model();
     for (const auto& b : s.last_broken()) {
-      const Vec3 x = 0.5 * (m.particles.x0[static_cast<std::size_t>(m.bonds.i[b.bond])] +
-                            m.particles.x0[static_cast<std::size_t>(m.bonds.j[b.bond])]);
-      broken_ << fmt::format("{},{:.10g},{:.6g},{:.6g},{:.6g},{},continuum\n", b.step, b.time, x.x(), x.y(), x.z(),
-                             b.mode == kBrokenTension ? "tension" : "shear");
+      Index i = 0, j = 0;
+      const char* kind = "continuum";
+      if (b.kind == BondKind::kContinuum) {
+        i = m.bonds.i[b.bond];
+        j = m.bonds.j[b.bond];
+      } else {
+        const auto& g = b.kind == BondKind::kJointMohrCoulomb ? m.joint_mc : m.joint_urd;
+        i = g.i[b.bond];
+        j = g.j[b.bond];
+        kind = "joint";
+      }
+      const Vec3 x = 0.5 * (m.particles.x0[static_cast<std::size_t>(i)] + m.particles.x0[static_cast<std::size_t>(j)]);
+      broken_ << fmt::format("{},{:.10g},{:.6g},{:.6g},{:.6g},{},{}\n", b.step, b.time, x.x(), x.y(), x.z(),
+                             b.tension ? "tension" : "shear", kind);
     }
   }
 
@@ -203,17 +263,63 @@ class Outputs {
     if (!case_.output.vtk) return;
     auto& m = s.model();
     const auto& p = m.particles;
-    compute_strain(m.particles, m.bonds);
+    const auto stress = s.particle_stress();  // also refreshes the local strains
     std::vector<Vec3> pos(p.x0.size());
     for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = p.x0[i] + p.u[i];
     std::vector<std::int32_t> body(p.body.begin(), p.body.end());
     const std::string name = fmt::format("particles_{:06d}.vtu", frame_++);
     io::write_points_vtu(dir_ / "vtk" / name, pos,
                          {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
-                          io::tensor_array("stress", particle_stress(p, m.bonds, m.laws)),
+                          io::tensor_array("stress", stress),
                           io::tensor_array("strain", p.strain), io::int32_array("body", body),
                           io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
     pvd_.add(s.time(), "vtk/" + name);
+    if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame_ - 1);
+  }
+
+  // Bonds as line cells: kind 0 continuum / 1 joint; state 0 intact, 1 broken, 2 sliding, 3 open;
+  // normal force (tension positive) and shear force magnitude.
+  void write_bonds(Solver& s, const std::vector<Vec3>& pos, int frame) {
+    auto& m = s.model();
+    const auto& p = m.particles;
+    const bool all = case_.output.bonds == io::OutputSpec::Bonds::kAll;
+    std::vector<std::array<std::int32_t, 2>> lines;
+    std::vector<std::uint8_t> kind, state;
+    std::vector<double> fn, fs;
+    std::vector<std::int32_t> joint;
+    auto add = [&](Index i, Index j, std::uint8_t k, std::uint8_t st, const Vec3& f, const Vec3& n, std::int32_t jt) {
+      lines.push_back({i, j});
+      kind.push_back(k);
+      state.push_back(st);
+      fn.push_back(f.dot(n));  // the force on i points to j (+n) when the bond is in tension
+      fs.push_back((f - f.dot(n) * n).norm());
+      joint.push_back(jt);
+    };
+    compute_strain(m.particles, m.bonds);
+    for (std::size_t e = 0; e < m.bonds.size(); ++e) {
+      const bool broken = m.bonds.state[e] != kIntact;
+      if (!all && !broken) continue;
+      const auto k = kinematics(p, m.bonds, e);
+      const Vec3 f = m.laws[m.bonds.law[e]].respond(k, m.bonds.state[e]).force;
+      add(m.bonds.i[e], m.bonds.j[e], 0, broken ? 1 : 0, f, k.n, -1);
+    }
+    auto add_joints = [&](const JointBonds& g, const auto& laws) {
+      for (std::size_t e = 0; e < g.size(); ++e) {
+        const auto k = joint_kinematics(p, g, e);
+        const auto r = laws[g.law[e]].respond(k, g.state[e]);
+        const auto& st = g.state[e];
+        const std::uint8_t code = st.open() ? 3 : st.sliding() ? 2 : st.broken() ? 1 : 0;
+        add(g.i[e], g.j[e], 1, code, r.force, k.n, g.joint[e]);
+      }
+    };
+    add_joints(m.joint_mc, m.mc_laws);
+    add_joints(m.joint_urd, m.urd_laws);
+    const std::string name = fmt::format("bonds_{:06d}.vtu", frame);
+    io::write_lines_vtu(dir_ / "vtk" / name, pos, lines, {},
+                        {io::uint8_array("kind", kind), io::uint8_array("state", state),
+                         io::scalar_array("normal_force", fn), io::scalar_array("shear_force", fs),
+                         io::int32_array("joint", joint)});
+    bonds_pvd_.add(s.time(), "vtk/" + name);
   }
 
   const std::vector<Monitor>& monitors() const { return monitors_; }
@@ -224,6 +330,7 @@ class Outputs {
   std::vector<Monitor> monitors_;
   std::ofstream history_, broken_;
   io::PvdSeries pvd_;
+  io::PvdSeries bonds_pvd_{dir_ / "bonds.pvd"};
   int frame_ = 0;
 };
 
@@ -292,6 +399,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (st.fixes) state.fixes = *st.fixes;
     if (st.pressures) state.pressures = *st.pressures;
     apply_material_changes(model, st);
+    apply_joint_changes(model, st);
     solver.set_conditions(make_conditions(model, state));
 
     long long planned = -1;
@@ -381,7 +489,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
        {{"kinetic_energy", last.kinetic_energy},
         {"strain_energy", last.strain_energy},
         {"unbalanced_ratio", last.unbalanced_ratio},
-        {"broken_bonds", last.broken_bonds},
+        {"broken_continuum_bonds", last.broken_bonds},
+        {"broken_joint_bonds", last.broken_joint_bonds},
+        {"sliding_joint_bonds", last.sliding_joint_bonds},
+        {"joint_bonds", model.joint_mc.size() + model.joint_urd.size()},
         {"max_displacement", last.max_displacement}}}};
   // NaN is not JSON: an unstable run reports null for non-finite values.
   write_atomically(opt.out_dir / "summary.json", summary.dump(2) + "\n");

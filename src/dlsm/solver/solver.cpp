@@ -33,6 +33,13 @@ double stable_time_step(const Model& m, double safety) {
     ksum[static_cast<std::size_t>(b.i[e])] += k;
     ksum[static_cast<std::size_t>(b.j[e])] += k;
   }
+  for (const JointBonds* g : {&m.joint_mc, &m.joint_urd})
+    for (std::size_t e = 0; e < g->size(); ++e) {
+      const auto& jp = m.joints[g->joint[e]].props;
+      const double k = (jp.kn + jp.ks) * g->area[e];
+      ksum[static_cast<std::size_t>(g->i[e])] += k;
+      ksum[static_cast<std::size_t>(g->j[e])] += k;
+    }
   double dt = kInf;
   for (std::size_t i = 0; i < ksum.size(); ++i)
     if (ksum[i] > 0) dt = std::min(dt, std::sqrt(2.0 * p.mass[i] / ksum[i]));
@@ -56,12 +63,20 @@ void Solver::step(bool measure) {
   compute_strain(p, b);
   newly_broken_.clear();
   compute_bond_forces(p, b, model_.laws, newly_broken_, measure ? &magnitude_ : nullptr);
+  joint_events_.clear();
+  add_joint_forces(p, model_.joint_mc, model_.mc_laws, joint_events_, measure ? &magnitude_ : nullptr);
+  const std::size_t n_mc_events = joint_events_.size();
+  add_joint_forces(p, model_.joint_urd, model_.urd_laws, joint_events_, measure ? &magnitude_ : nullptr);
   last_broken_.clear();
   for (std::size_t e : newly_broken_) {
     remove_from_moment(p, b, e);
-    last_broken_.push_back({steps_, time_, e, b.state[e]});
+    last_broken_.push_back({steps_, time_, BondKind::kContinuum, e, b.state[e] == kBrokenTension});
   }
+  for (std::size_t k = 0; k < joint_events_.size(); ++k)
+    last_broken_.push_back({steps_, time_, k < n_mc_events ? BondKind::kJointMohrCoulomb : BondKind::kJointURD,
+                            joint_events_[k].bond, joint_events_[k].event == kJointBrokeTension});
   broken_total_ += newly_broken_.size();
+  broken_joints_ += joint_events_.size();
 
   // External loads at time t.
   for (const auto& set : cond_.loads) {
@@ -113,11 +128,23 @@ void Solver::step(bool measure) {
   ++steps_;
 }
 
+std::vector<Sym3> Solver::particle_stress() {
+  auto& p = model_.particles;
+  compute_strain(p, model_.bonds);
+  auto acc = continuum_virial(p, model_.bonds, model_.laws);
+  add_joint_virial(p, model_.joint_mc, model_.mc_laws, acc);
+  add_joint_virial(p, model_.joint_urd, model_.urd_laws, acc);
+  return virial_to_stress(p, acc);
+}
+
 Metrics Solver::metrics() {
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
   Metrics m = quick_metrics();
-  m.strain_energy = bond_energy(p, model_.bonds, model_.laws);
+  m.strain_energy = bond_energy(p, model_.bonds, model_.laws) + joint_energy(p, model_.joint_mc, model_.mc_laws) +
+                    joint_energy(p, model_.joint_urd, model_.urd_laws);
+  for (const JointBonds* g : {&model_.joint_mc, &model_.joint_urd})
+    for (const auto& st : g->state) m.sliding_joint_bonds += st.sliding() ? 1 : 0;
   m.finite = m.finite && std::isfinite(m.strain_energy);
   return m;
 }
@@ -131,6 +158,7 @@ Metrics Solver::quick_metrics() const {
   m.max_displacement = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.u[i].squaredNorm(); }));
   m.max_velocity = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.v[i].squaredNorm(); }));
   m.broken_bonds = broken_total_;
+  m.broken_joint_bonds = broken_joints_;
   // max() ignores NaN, so test the displacement sum as well.
   const double usum = deterministic_sum(n, [&](std::size_t i) { return p.u[i].squaredNorm(); });
   m.finite = std::isfinite(m.kinetic_energy) && std::isfinite(usum);

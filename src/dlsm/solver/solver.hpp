@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dlsm/model/model.hpp"
+#include "dlsm/physics/kernels.hpp"
 
 namespace dlsm {
 
@@ -43,11 +44,14 @@ struct Conditions {
   std::vector<PointLoads> loads;
 };
 
+enum class BondKind : std::uint8_t { kContinuum, kJointMohrCoulomb, kJointURD };
+
 struct BrokenBond {
   std::int64_t step;
   double time;
-  std::size_t bond;
-  std::uint8_t mode;  // BondState
+  BondKind kind;
+  std::size_t bond;   // index in its group (Model::bonds, joint_mc or joint_urd)
+  bool tension;       // failure mode: tension (true) or shear
 };
 
 struct Metrics {
@@ -56,7 +60,9 @@ struct Metrics {
   double unbalanced_ratio = 0;  // sum |unbalanced force| / sum (|bond forces| + |loads| + |weight|)
   double max_displacement = 0;
   double max_velocity = 0;
-  std::size_t broken_bonds = 0;
+  std::size_t broken_bonds = 0;       // continuum bonds broken so far
+  std::size_t broken_joint_bonds = 0; // joint bonds that lost sigma_t and c
+  std::size_t sliding_joint_bonds = 0;
   bool finite = true;
 };
 
@@ -87,6 +93,8 @@ class Solver {
   double dt() const { return dt_; }
   void set_dt(double dt) { dt_ = dt; }
   std::size_t broken_count() const { return broken_total_; }
+  // Virial stress of every particle (continuum and joint bonds), tension positive.
+  std::vector<Sym3> particle_stress();
   // Bonds broken during the last step.
   const std::vector<BrokenBond>& last_broken() const { return last_broken_; }
 
@@ -101,7 +109,9 @@ class Solver {
   double stage_time_ = 0;
   std::int64_t steps_ = 0;
   std::size_t broken_total_ = 0;
+  std::size_t broken_joints_ = 0;
   std::vector<std::size_t> newly_broken_;
+  std::vector<JointEvent> joint_events_;
   std::vector<BrokenBond> last_broken_;
   std::vector<double> magnitude_;
   double last_ratio_ = 0;
