@@ -104,6 +104,36 @@ INSTANTIATE_TEST_SUITE_P(
         Probe{"toml_syntax", replace(V, "nu = 0.2", "nu = = 0.2"), "", {"case.toml:7", "TOML syntax error"}},
         Probe{"bad_override_index", V, "--set 'stages[3].steps=5'", {"--set 'stages[3].steps=5'", "not an index"}},
         Probe{"override_wrong_value", V, "--set materials.rock.nu=abc", {"materials.rock.nu = \"abc\"", "Poisson's ratio"}},
+        Probe{"joint_cuts_no_bond",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
+                  "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 3.5] }\n",
+              "", {"joint 'j1' cuts no bond"}},
+        Probe{"joint_friction_out_of_range",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 95.0\n"
+                  "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n",
+              "", {"joints[0].friction = 95.0", "friction angle in degrees", "[0, 90)"}},
+        Probe{"joint_negative_stiffness",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = -1e8\nks = 1e8\nfriction = 30.0\n"
+                  "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n",
+              "", {"joints[0].kn = -100000000.0", "joint normal stiffness in Pa/m: a positive number"}},
+        Probe{"joint_mesh_missing",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
+                  "mesh = { file = \"no_such_mesh.stl\" }\n",
+              "", {"joints[0].mesh.file", "no_such_mesh.stl"}},
+        Probe{"joint_outside_model",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
+                  "disc = { dip = 0.0, dip_direction = 0.0, centre = [50.0, 50.0, 2.0], radius = 1.0 }\n",
+              "", {"joint 'j1' has no triangle inside the model"}},
+        Probe{"joint_two_geometries",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
+                  "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n"
+                  "disc = { dip = 0.0, dip_direction = 0.0, centre = [2.0, 2.0, 2.0], radius = 1.0 }\n",
+              "", {"joints[0]: expected exactly one of 'plane', 'disc'"}},
+        Probe{"stage_unknown_joint",
+              V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
+                  "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n"
+                  "[[stages]]\nname = \"two\"\nsteps = 5\n[stages.joints.j2]\nfriction = 20.0\n",
+              "", {"stages[1].joints.j2", "did you mean \"j1\""}},
         Probe{"huge_model", replace(V, "particle_size = 1.0", "particle_size = 1.0e-4"), "",
               {"lattice.particle_size = 0.0001", "particles", "GB of memory"}}),
     [](const ::testing::TestParamInfo<Probe>& param_info) { return std::string(param_info.param.name); });
