@@ -4,7 +4,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 cmake --preset release
-cmake --build --preset release -j "$(nproc)"
+cmake --build --preset release -j "$(nproc)" --target dlsm
 out=results/uniaxial
 ./build/release/apps/dlsm/dlsm run examples/uniaxial/uniaxial.toml --out "$out"
 echo "results in $(pwd)/$out (summary.json, history.csv, particles.pvd for ParaView)"
