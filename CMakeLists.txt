@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(dlsm VERSION 0.1.0 LANGUAGES CXX)
+project(dlsm VERSION 0.1.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -17,6 +17,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(dlsm_warnings INTERFACE)
 target_compile_options(dlsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion

@@ -11,4 +11,4 @@ target_include_directories(dlsm_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dlsm_lib
   PUBLIC dlsm_joints Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
          nlohmann_json::nlohmann_json
-  PRIVATE nanoflann::nanoflann dlsm_warnings)
+  PRIVATE nanoflann::nanoflann hdf5::hdf5 dlsm_warnings)

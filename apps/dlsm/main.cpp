@@ -4,7 +4,9 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -71,6 +73,40 @@ class ProgressPrinter {
   double stage_start_ = 0, last_line_ = 0;
 };
 
+std::atomic<bool> g_stop{false};
+
+// First SIGINT/SIGTERM: finish the step, checkpoint, flush, exit. Second: exit at once.
+extern "C" void on_signal(int) {
+  if (g_stop.exchange(true)) std::_Exit(kInterrupted);
+}
+
+void install_signal_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  // A file-size limit must make writes fail (a clear error), not kill the process.
+  std::signal(SIGXFSZ, SIG_IGN);
+}
+
+// "1000" -> every 1000 steps; "0.5s" -> every 0.5 s of simulated time.
+void parse_checkpoint_every(const std::string& text, dlsm::RunOptions& opt) {
+  if (text.empty()) return;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  const std::string unit = end ? std::string(end) : "";
+  if (!(v > 0) || !std::isfinite(v) || (unit != "" && unit != "s"))
+    throw dlsm::InputError(fmt::format("--checkpoint-every {}: expected a positive number of steps (e.g. 1000) or of "
+                                       "simulated seconds (e.g. 0.5s)", text));
+  if (unit == "s") {
+    opt.checkpoint_every_time = v;
+  } else {
+    if (std::floor(v) != v) throw dlsm::InputError(fmt::format("--checkpoint-every {}: a step count must be an integer", text));
+    opt.checkpoint_every_steps = static_cast<long long>(v);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -81,8 +117,15 @@ int main(int argc, char** argv) {
   int threads = 0;
   bool quiet = false;
 
-  auto* run = app.add_subcommand("run", "Run a case file");
-  run->add_option("case", case_file, "case file (TOML)")->required();
+  std::string checkpoint_every, resume;
+  long long stop_after = 0;
+  auto* run = app.add_subcommand("run", "Run a case file, or resume a run from a checkpoint");
+  run->add_option("case", case_file, "case file (TOML)");
+  run->add_option("--checkpoint-every", checkpoint_every,
+                  "write DIR/checkpoint.h5 every N steps (e.g. 1000) or every T simulated seconds (e.g. 0.5s)");
+  run->add_option("--resume", resume, "continue the run saved in this checkpoint (its case and values are used)");
+  run->add_option("--stop-after", stop_after, "stop after this many steps of the run, writing a checkpoint")
+      ->check(CLI::PositiveNumber);
   run->add_option("--out,-o", out_dir, "output directory (default: results/<case name>)");
   run->add_option("--set,-s", overrides, "override a case value, e.g. --set materials.rock.E=2e9")->take_all();
   run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
@@ -96,7 +139,26 @@ int main(int argc, char** argv) {
   if (threads > 0) omp_set_num_threads(threads);
 
   try {
-    dlsm::io::CaseSpec spec = dlsm::io::load_case(case_file, overrides);
+    dlsm::RunOptions opt;
+    dlsm::io::CaseSpec spec;
+    if (run->parsed() && !resume.empty()) {
+      if (!case_file.empty() || !overrides.empty())
+        throw dlsm::InputError("--resume: the case and its values come from the checkpoint; give no case file or --set");
+      const auto header = dlsm::io::read_checkpoint_header(resume);
+      toml::table input;
+      try {
+        input = toml::parse(header.case_text);
+      } catch (const toml::parse_error& e) {
+        throw dlsm::InputError(fmt::format("checkpoint '{}' holds an unreadable case: {}", resume, e.description()));
+      }
+      spec = dlsm::io::parse_case(std::move(input), header.base_dir);
+      opt.resume = resume;
+      if (out_dir.empty()) out_dir = std::filesystem::path(resume).parent_path().string();
+      if (out_dir.empty()) out_dir = ".";
+    } else {
+      if (case_file.empty()) throw dlsm::InputError("run: expected a case file (or --resume CHECKPOINT)");
+      spec = dlsm::io::load_case(case_file, overrides);
+    }
     if (check->parsed()) {
       const auto model = dlsm::build_case_model(spec);
       dlsm::validate_selections(model, spec);
@@ -104,7 +166,10 @@ int main(int argc, char** argv) {
                   model.bonds.size(), spec.stages.size());
       return kOk;
     }
-    dlsm::RunOptions opt;
+    parse_checkpoint_every(checkpoint_every, opt);
+    opt.stop_after_steps = stop_after;
+    install_signal_handlers();
+    opt.stop = &g_stop;
     opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(case_file).stem()
                                   : std::filesystem::path(out_dir);
     ProgressPrinter printer(quiet);
@@ -117,6 +182,10 @@ int main(int argc, char** argv) {
     if (r.status == "interrupted") {
       dlsm::log::error("{}", r.message);
       return kInterrupted;
+    }
+    if (r.status == "stopped") {
+      std::printf("%s\n", r.message.c_str());
+      return kOk;
     }
     std::printf("completed %lld steps (t = %.6g s); results in %s\n", r.steps, r.time, opt.out_dir.c_str());
     return kOk;

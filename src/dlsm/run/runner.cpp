@@ -190,19 +190,51 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
 
 class Outputs {
  public:
-  Outputs(const fs::path& dir, const CaseSpec& c, const Model& m, std::vector<Monitor> monitors)
+  // With `resume`, the CSV files keep their rows up to the checkpoint's step and grow from there, and the
+  // .pvd series restart from the frames the checkpoint lists.
+  Outputs(const fs::path& dir, const CaseSpec& c, const Model& m, std::vector<Monitor> monitors,
+          const io::CheckpointHeader* resume)
       : dir_(dir), case_(c), monitors_(std::move(monitors)), pvd_(dir / "particles.pvd") {
-    history_.open(dir / "history.csv", std::ios::trunc);
-    if (!history_) throw RuntimeError(fmt::format("cannot create '{}': {}", (dir / "history.csv").string(), std::strerror(errno)));
-    history_ << "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
-                "sliding_joint";
+    std::string header = "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
+                         "sliding_joint";
     for (const auto& mon : monitors_)
-      for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz"}) history_ << ',' << mon.name << '.' << f;
-    history_ << '\n';
-    broken_.open(dir / "broken_bonds.csv", std::ios::trunc);
-    broken_ << "step,time,x,y,z,mode,kind\n";
+      for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz"}) header += "," + mon.name + "." + f;
+    open_csv(history_, dir / "history.csv", header, resume);
+    open_csv(broken_, dir / "broken_bonds.csv", "step,time,x,y,z,mode,kind", resume);
     if (c.output.vtk) fs::create_directories(dir / "vtk");
     if (c.output.vtk && !m.joints.empty()) write_joints(m);
+    if (resume) {
+      for (const auto& e : resume->particle_frames) pvd_.add(e.time, e.file);
+      for (const auto& e : resume->bond_frames) bonds_pvd_.add(e.time, e.file);
+      frame_ = static_cast<int>(resume->particle_frames.size());
+    }
+  }
+
+  // Opens a CSV for writing; on resume keeps the header and the rows whose first column (step) is not
+  // beyond the checkpoint, dropping rows an interrupted run wrote after it.
+  static void open_csv(std::ofstream& os, const fs::path& file, const std::string& header,
+                       const io::CheckpointHeader* resume) {
+    std::string kept = header + "\n";
+    if (resume) {
+      std::ifstream in(file);
+      std::string line;
+      std::getline(in, line);
+      if (in && line != header)
+        throw InputError(fmt::format("cannot resume into '{}': its columns differ from this case's", file.string()));
+      while (std::getline(in, line))
+        if (std::strtoll(line.c_str(), nullptr, 10) <= resume->clock.steps) kept += line + "\n";
+    }
+    os.open(file, std::ios::trunc);
+    os << kept;
+    if (!os) throw RuntimeError(fmt::format("cannot write '{}': {}", file.string(), std::strerror(errno)));
+  }
+
+  std::vector<io::SeriesEntry> particle_frames() const { return series(pvd_); }
+  std::vector<io::SeriesEntry> bond_frames() const { return series(bonds_pvd_); }
+  static std::vector<io::SeriesEntry> series(const io::PvdSeries& s) {
+    std::vector<io::SeriesEntry> out;
+    for (const auto& e : s.entries()) out.push_back({e.time, e.file});
+    return out;
   }
 
   // Joint surfaces as triangles, with the number of bonds each triangle cut (n^TC).
@@ -352,6 +384,9 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 
+  std::optional<io::CheckpointHeader> resume;
+  if (opt.resume) resume = io::read_checkpoint_header(*opt.resume);
+
   Model model = build_case_model(c);
   const double dt_stable = stable_time_step(model, c.safety_factor);
   double dt = dt_stable;
@@ -366,6 +401,12 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   // Resolve every selection before anything is written, so bad input stops the run cleanly.
   validate_selections(model, c);
   std::vector<Monitor> monitors = resolve_monitors(model, c);
+  if (resume) {
+    io::read_checkpoint_state(*opt.resume, model);
+    if (resume->clock.stage_index >= static_cast<int>(c.stages.size()))
+      throw InputError(fmt::format("checkpoint '{}' is at stage {}, but its case has {} stages", opt.resume->string(),
+                                   resume->clock.stage_index + 1, c.stages.size()));
+  }
 
   std::error_code ec;
   fs::create_directories(opt.out_dir, ec);
@@ -382,16 +423,38 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   log::info("time step {:.4g} s (safety factor {}), results in {}", dt, c.safety_factor, opt.out_dir.string());
 
   Solver solver(model, dt);
-  Outputs out(opt.out_dir, c, model, std::move(monitors));
-  RunResult result{"completed", "", 0, 0};
+  Outputs out(opt.out_dir, c, model, std::move(monitors), resume ? &*resume : nullptr);
+  RunResult result{"completed", "", 0, 0, {}};
   nlohmann::json stages_json = nlohmann::json::array();
   StageState state;
   const double blowup = 10.0 * model.diagonal();
   Metrics last{};
   auto last_progress = -1.0;
+  const fs::path checkpoint_file = opt.out_dir / "checkpoint.h5";
+  std::ostringstream case_text;
+  case_text << c.input;
 
-  out.history_row(solver, c.stages.front().name, solver.metrics());
-  for (std::size_t si = 0; si < c.stages.size() && result.status == "completed"; ++si) {
+  auto checkpoint = [&](int stage_index, long long stage_step) {
+    out.flush();
+    io::CheckpointHeader h;
+    h.case_text = case_text.str();
+    h.base_dir = c.base_dir.string();
+    const auto clk = solver.clock();
+    h.clock = {stage_index, stage_step, clk.steps, clk.time, clk.stage_time, clk.broken_continuum, clk.broken_joint,
+               clk.last_ratio};
+    h.particle_frames = out.particle_frames();
+    h.bond_frames = out.bond_frames();
+    io::write_checkpoint(checkpoint_file, h, model);
+    result.checkpoint = checkpoint_file;
+  };
+  double next_checkpoint_time = opt.checkpoint_every_time > 0 ? opt.checkpoint_every_time : kInf;
+  if (resume && opt.checkpoint_every_time > 0)
+    next_checkpoint_time = (std::floor(resume->clock.time / opt.checkpoint_every_time + 1e-9) + 1) * opt.checkpoint_every_time;
+
+  const std::size_t first_stage = resume ? static_cast<std::size_t>(resume->clock.stage_index) : 0;
+  if (!resume) out.history_row(solver, c.stages.front().name, solver.metrics());
+  bool halted = false;  // interrupted or stopped: leave without the stage-end outputs
+  for (std::size_t si = 0; si < c.stages.size() && result.status == "completed" && !halted; ++si) {
     const StageSpec& st = c.stages[si];
     if (st.gravity) state.gravity = *st.gravity;
     if (st.gravity_scale) state.gravity_scale = *st.gravity_scale;
@@ -400,6 +463,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (st.pressures) state.pressures = *st.pressures;
     apply_material_changes(model, st);
     apply_joint_changes(model, st);
+    if (si < first_stage) {
+      stages_json.push_back({{"name", st.name}, {"end", "before resume"}});
+      continue;
+    }
     solver.set_conditions(make_conditions(model, state));
 
     long long planned = -1;
@@ -411,6 +478,13 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     const long long limit = planned >= 0 ? planned : st.max_steps;
     std::string end = planned >= 0 ? (st.steps && (!st.duration || planned == *st.steps) ? "steps" : "duration") : "max_steps";
     long long k = 0;
+    if (resume && si == first_stage) {
+      const auto& rc = resume->clock;
+      solver.restore({rc.time, rc.stage_time, rc.steps, rc.broken_continuum, rc.broken_joint, rc.last_ratio});
+      k = rc.stage_step;
+      log::info("resumed from '{}' at step {} (stage '{}', step {} of it, t = {:.6g} s)", opt.resume->string(), rc.steps,
+                st.name, k, rc.time);
+    }
     double ratio = 1.0;
     while (k < limit) {
       const bool check = ((k + 1) % st.check_every == 0) || ((solver.steps() + 1) % c.output.history_every == 0);
@@ -443,12 +517,25 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
         opt.progress({st.name, int(si), int(c.stages.size()), k, planned, ratio, st.until_ratio.value_or(0.0),
                       solver.time(), elapsed(), false});
       }
-      if (opt.stop && opt.stop->load()) {
-        result.status = "interrupted";
-        result.message = fmt::format("interrupted in stage '{}' at step {}", st.name, solver.steps());
+      const bool interrupted = opt.stop && opt.stop->load();
+      const bool stop_here = opt.stop_after_steps > 0 && solver.steps() >= opt.stop_after_steps;
+      if (interrupted || stop_here) {
+        checkpoint(static_cast<int>(si), k);
+        result.status = interrupted ? "interrupted" : "stopped";
+        result.message = fmt::format("{} in stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: dlsm run --resume {}",
+                                     interrupted ? "interrupted" : "stopped", st.name, solver.steps(), solver.time(),
+                                     checkpoint_file.string());
+        halted = true;
         break;
       }
+      const bool by_steps = opt.checkpoint_every_steps > 0 && solver.steps() % opt.checkpoint_every_steps == 0;
+      const bool by_time = solver.time() >= next_checkpoint_time - 1e-12 * dt;
+      if ((by_steps || by_time) && k < limit) {
+        checkpoint(static_cast<int>(si), k);
+        while (next_checkpoint_time <= solver.time() + 1e-12 * dt) next_checkpoint_time += opt.checkpoint_every_time;
+      }
     }
+    if (halted) break;
     if (end == "max_steps")
       log::warn("stage '{}' reached max_steps = {} before the unbalanced ratio fell below {} (now {:.3g})", st.name,
                 st.max_steps, st.until_ratio.value_or(0.0), ratio);
@@ -461,6 +548,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
                     st.until_ratio.value_or(0.0), solver.time(), elapsed(), true});
     stages_json.push_back({{"name", st.name}, {"steps", k}, {"end", result.status == "completed" ? end : result.status},
                            {"time", solver.time()}, {"unbalanced_ratio", last.unbalanced_ratio}});
+  }
+  if (halted) {
+    out.flush();
+    last = solver.metrics();
   }
 
   result.steps = solver.steps();
@@ -493,7 +584,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
         {"broken_joint_bonds", last.broken_joint_bonds},
         {"sliding_joint_bonds", last.sliding_joint_bonds},
         {"joint_bonds", model.joint_mc.size() + model.joint_urd.size()},
-        {"max_displacement", last.max_displacement}}}};
+        {"max_displacement", last.max_displacement}}},
+      {"state_digest", fmt::format("{:016x}", io::state_digest(model))}};
   // NaN is not JSON: an unstable run reports null for non-finite values.
   write_atomically(opt.out_dir / "summary.json", summary.dump(2) + "\n");
   (void)format_reason;

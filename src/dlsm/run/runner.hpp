@@ -4,9 +4,11 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "dlsm/io/case.hpp"
+#include "dlsm/io/checkpoint.hpp"
 
 namespace dlsm {
 
@@ -27,13 +29,19 @@ struct RunOptions {
   std::filesystem::path out_dir = "results";
   std::function<void(const ProgressInfo&)> progress;  // called a few times per second at most
   const std::atomic<bool>* stop = nullptr;           // set asynchronously to stop after the current step
+  long long checkpoint_every_steps = 0;              // 0: none
+  double checkpoint_every_time = 0;                  // simulated seconds; 0: none
+  long long stop_after_steps = 0;                    // stop (with a checkpoint) once the run has done this many steps
+  // Resume from this checkpoint (the case must be the one parsed from its header's case_text).
+  std::optional<std::filesystem::path> resume;
 };
 
 struct RunResult {
-  std::string status;  // "completed", "unstable", "interrupted"
+  std::string status;  // "completed", "unstable", "interrupted" (signal), "stopped" (stop_after_steps)
   std::string message;
   long long steps = 0;
   double time = 0;
+  std::filesystem::path checkpoint;  // the last checkpoint written, if any
 };
 
 // Builds the model of a validated case (refusing non-physical geometry) and reports derived values.

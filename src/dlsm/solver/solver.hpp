@@ -87,6 +87,23 @@ class Solver {
   // Kinetic energy and extremes only (no bond pass): cheap enough for frequent stability checks.
   Metrics quick_metrics() const;
 
+  // The solver's scalar state, for checkpoints (set_conditions() resets the stage time, so restore after it).
+  struct Clock {
+    double time = 0, stage_time = 0;
+    std::int64_t steps = 0;
+    std::size_t broken_continuum = 0, broken_joint = 0;
+    double last_ratio = 0;
+  };
+  Clock clock() const { return {time_, stage_time_, steps_, broken_total_, broken_joints_, last_ratio_}; }
+  void restore(const Clock& c) {
+    time_ = c.time;
+    stage_time_ = c.stage_time;
+    steps_ = c.steps;
+    broken_total_ = c.broken_continuum;
+    broken_joints_ = c.broken_joint;
+    last_ratio_ = c.last_ratio;
+  }
+
   double time() const { return time_; }
   double stage_time() const { return stage_time_; }
   std::int64_t steps() const { return steps_; }

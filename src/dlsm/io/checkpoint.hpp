@@ -1,0 +1,54 @@
+// Checkpoints: the complete state of a run in one versioned HDF5 file, written atomically (temporary
+// name, then rename). The model itself is rebuilt from the case text stored in the file (building is
+// deterministic), then every per-particle and per-bond history array is restored.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "dlsm/model/model.hpp"
+
+namespace dlsm::io {
+
+inline constexpr int kCheckpointVersion = 1;
+
+struct SeriesEntry {
+  double time;
+  std::string file;
+};
+
+// Scalars of a run at a step boundary.
+struct RunClock {
+  int stage_index = 0;
+  long long stage_step = 0;   // steps done in the current stage
+  long long steps = 0;        // steps done in the run
+  double time = 0;
+  double stage_time = 0;
+  std::uint64_t broken_continuum = 0;
+  std::uint64_t broken_joint = 0;
+  double last_ratio = 0;
+};
+
+struct CheckpointHeader {
+  int version = kCheckpointVersion;
+  std::string case_text;  // the resolved case (TOML) the model is rebuilt from
+  std::string base_dir;   // for relative paths in the case (meshes)
+  RunClock clock;
+  std::vector<SeriesEntry> particle_frames, bond_frames;  // the .pvd series written so far
+};
+
+// Writes `file` atomically. Throws RuntimeError on any failure (the previous checkpoint stays intact).
+void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& header, const Model& model);
+
+// Reads the header; throws InputError if the file is missing, truncated, corrupt or of another version.
+CheckpointHeader read_checkpoint_header(const std::filesystem::path& file);
+
+// Restores the state arrays into a model rebuilt from header.case_text; verifies sizes and the checksum.
+void read_checkpoint_state(const std::filesystem::path& file, Model& model);
+
+// 64-bit digest of the dynamic state (u, v, bond and joint histories), for bitwise comparisons.
+std::uint64_t state_digest(const Model& model);
+
+}  // namespace dlsm::io
