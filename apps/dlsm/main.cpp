@@ -1,4 +1,4 @@
-// dlsm command-line program: run or check a case file.
+// dlsm command-line program: run or check a case file, or run the built-in benchmark.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
@@ -15,6 +15,7 @@
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
 #include "dlsm/io/case.hpp"
+#include "dlsm/run/bench.hpp"
 #include "dlsm/run/runner.hpp"
 
 namespace {
@@ -135,10 +136,27 @@ int main(int argc, char** argv) {
   check->add_option("case", case_file, "case file (TOML)")->required();
   check->add_option("--set,-s", overrides, "override a case value")->take_all();
 
+  dlsm::bench::BenchOptions bench_opt;
+  std::string bench_json;
+  auto* bench = app.add_subcommand("bench", "Time the full step on a cubic II block of n^3 particles (no case file)");
+  bench->add_option("--n", bench_opt.n, "particles per side (n^3 particles)")->capture_default_str();
+  bench->add_option("--steps", bench_opt.steps, "timed steps (after one warm-up step)")->capture_default_str();
+  bench->add_option("--threads", bench_opt.threads, "thread counts to run, e.g. 1,2")->capture_default_str()->delimiter(',');
+  bench->add_option("--joints", bench_opt.joint_spacing,
+                    "cut the block by a Mohr-Coulomb joint set (dip 60, dip direction 30) of this spacing, m");
+  bench->add_option("--repeat", bench_opt.repeat, "timed runs per thread count; the best is reported")->capture_default_str();
+  bench->add_option("--json", bench_json, "also write the results to this file (JSON array, one record per thread count)");
+
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
 
   try {
+    if (bench->parsed()) {
+      const auto records = dlsm::bench::run_bench(bench_opt);
+      std::fputs(dlsm::bench::format_report(records).c_str(), stdout);
+      if (!bench_json.empty()) dlsm::bench::write_json(bench_json, records);
+      return kOk;
+    }
     dlsm::RunOptions opt;
     dlsm::io::CaseSpec spec;
     if (run->parsed() && !resume.empty()) {

@@ -463,6 +463,22 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       }
       mats->finish();
     }
+    if (auto is = s.optional_table("initial_stress")) {
+      InitialStress ins;
+      auto sym = [&](std::string_view key, bool required) {
+        Sym3 out{};
+        if (!required && !is->has(key)) return out;
+        const auto v = is->numbers(key, "a stress [sxx, syy, szz, syz, sxz, sxy] in Pa, tension positive");
+        if (v.size() != 6) is->fail(key, "6 numbers [sxx, syy, szz, syz, sxz, sxy] (Pa, tension positive)");
+        return Sym3{v[0], v[1], v[2], v[3], v[4], v[5]};
+      };
+      ins.stress = sym("stress", true);
+      ins.gradient = sym("gradient", false);
+      ins.reference_z = is->number_or("reference_z", 0.0, {[](double x) { return std::isfinite(x); }, "a finite number"},
+                                      "z at which the stress equals 'stress', m");
+      is->finish();
+      st.initial_stress = ins;
+    }
     if (auto jts = s.optional_table("joints")) {
       std::set<std::string> joint_names;
       for (const auto& jt : c.joints) joint_names.insert(jt.name);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "dlsm/model/model.hpp"
+#include "dlsm/physics/insitu.hpp"
 #include "dlsm/solver/solver.hpp"
 
 namespace dlsm::io {
@@ -61,6 +62,7 @@ struct StageSpec {
   std::optional<std::vector<PressureSpec>> pressures;
   std::map<std::string, MaterialChange> material_changes;
   std::map<std::string, JointChange> joint_changes;
+  std::optional<InitialStress> initial_stress;  // applied when the stage starts
 };
 
 struct MonitorSpec {

@@ -58,13 +58,25 @@ std::vector<double> flat_sym(const std::vector<Sym3>& v) {
   return out;
 }
 
+// In-situ pre-strain and joint pre-deformations (empty when no initial stress was applied).
+struct Prestress {
+  std::vector<double> prestrain, mc_du0, urd_du0;
+};
+Prestress prestress_of(const Model& m) {
+  return {flat_sym(m.particles.prestrain), flat3(m.joint_mc.du0), flat3(m.joint_urd.du0)};
+}
+
 std::uint64_t digest_arrays(const std::vector<double>& u, const std::vector<double>& v, const std::vector<double>& minv,
-                            const std::vector<std::uint8_t>& bonds, const JointArrays& mc, const JointArrays& urd) {
+                            const std::vector<std::uint8_t>& bonds, const JointArrays& mc, const JointArrays& urd,
+                            const Prestress& pre) {
   Digest d;
   d.add(u);
   d.add(v);
   d.add(minv);
   d.add(bonds);
+  d.add(pre.prestrain);
+  d.add(pre.mc_du0);
+  d.add(pre.urd_du0);
   for (const JointArrays* a : {&mc, &urd}) {
     d.add(a->flags);
     d.add(a->us_elastic);
@@ -225,7 +237,7 @@ std::vector<SeriesEntry> read_series(Reader& r, const char* prefix) {
 
 std::uint64_t state_digest(const Model& m) {
   return digest_arrays(flat3(m.particles.u), flat3(m.particles.v), flat_sym(m.particles.moment_inv), m.bonds.state,
-                       flatten(m.joint_mc), flatten(m.joint_urd));
+                       flatten(m.joint_mc), flatten(m.joint_urd), prestress_of(m));
 }
 
 void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& h, const Model& m) {
@@ -259,9 +271,13 @@ void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader&
     w.dataset("urd_us_elastic", urd.us_elastic);
     w.dataset("urd_us_prev", urd.us_prev);
     w.dataset("urd_dilation", urd.dilation);
+    const auto pre = prestress_of(m);
+    w.dataset("prestrain", pre.prestrain);
+    w.dataset("mc_du0", pre.mc_du0);
+    w.dataset("urd_du0", pre.urd_du0);
     write_series(w, "particle_frames", h.particle_frames);
     write_series(w, "bond_frames", h.bond_frames);
-    w.attribute("checksum", digest_arrays(u, v, minv, m.bonds.state, mc, urd));
+    w.attribute("checksum", digest_arrays(u, v, minv, m.bonds.state, mc, urd, pre));
     w.close();
   }
   std::error_code ec;
@@ -313,7 +329,15 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
   urd.us_elastic = r.dataset<double>("urd_us_elastic", 3 * m.joint_urd.size());
   urd.us_prev = r.dataset<double>("urd_us_prev", 3 * m.joint_urd.size());
   urd.dilation = r.dataset<double>("urd_dilation", m.joint_urd.size());
-  if (digest_arrays(u, v, minv, bonds, mc, urd) != r.attribute<std::uint64_t>("checksum"))
+  Prestress pre;
+  pre.prestrain = r.dataset<double>("prestrain");
+  pre.mc_du0 = r.dataset<double>("mc_du0");
+  pre.urd_du0 = r.dataset<double>("urd_du0");
+  if (!(pre.prestrain.empty() || pre.prestrain.size() == 6 * n) ||
+      !(pre.mc_du0.empty() || pre.mc_du0.size() == 3 * m.joint_mc.size()) ||
+      !(pre.urd_du0.empty() || pre.urd_du0.size() == 3 * m.joint_urd.size()))
+    r.corrupt("its in-situ pre-strain arrays do not match the model");
+  if (digest_arrays(u, v, minv, bonds, mc, urd, pre) != r.attribute<std::uint64_t>("checksum"))
     r.corrupt("checksum mismatch (the file was modified or damaged)");
   auto& p = m.particles;
   for (std::size_t i = 0; i < n; ++i) {
@@ -334,6 +358,17 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
   };
   restore(m.joint_mc, mc);
   restore(m.joint_urd, urd);
+  p.prestrain.clear();
+  for (std::size_t i = 0; i < pre.prestrain.size() / 6; ++i) {
+    const double* s = &pre.prestrain[6 * i];
+    p.prestrain.push_back(Sym3{s[0], s[1], s[2], s[3], s[4], s[5]});
+  }
+  auto restore3 = [](std::vector<Vec3>& out, const std::vector<double>& a) {
+    out.clear();
+    for (std::size_t e = 0; e < a.size() / 3; ++e) out.emplace_back(a[3 * e], a[3 * e + 1], a[3 * e + 2]);
+  };
+  restore3(m.joint_mc.du0, pre.mc_du0);
+  restore3(m.joint_urd.du0, pre.urd_du0);
 }
 
 }  // namespace dlsm::io

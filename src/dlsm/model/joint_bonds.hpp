@@ -35,6 +35,9 @@ struct JointBonds {
   std::vector<Vec3> normal;             // n^D, from i to j
   std::vector<double> area;             // A^D
   std::vector<JointState> state;
+  // In-situ pre-deformation (empty unless a stage set an initial stress): added to u_j - u_i so that the
+  // joint carries the initial traction at zero displacement.
+  std::vector<Vec3> du0;
   std::vector<std::size_t> color_begin{0, 0};
 
   std::size_t size() const { return i.size(); }

@@ -24,6 +24,9 @@ struct Particles {
   std::vector<Sym3> strain;         // local strain [eps] (Eq. 5), from continuum bonds only
   std::vector<Sym3> moment_inv;     // (sum dx dx^T)^-1 over intact continuum bonds; zero if singular
   std::vector<Mat3> grad_accum;     // scratch: sum du dx^T
+  // In-situ pre-strain (empty unless a stage set an initial stress): the springs act on [eps] + eps0,
+  // so the model carries the initial stress at zero displacement.
+  std::vector<Sym3> prestrain;
   Index n_owned = 0;
 
   Index size() const { return static_cast<Index>(x0.size()); }

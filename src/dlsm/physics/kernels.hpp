@@ -46,7 +46,14 @@ DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBo
   const auto i = static_cast<std::size_t>(b.i[e]);
   const auto j = static_cast<std::size_t>(b.j[e]);
   const auto& g = b.directions[b.dir[e]];
-  return {p.u[j] - p.u[i], g.n, g.l, mean(p.strain[i], p.strain[j])};
+  ContinuumKinematics k{p.u[j] - p.u[i], g.n, g.l, mean(p.strain[i], p.strain[j])};
+  if (!p.prestrain.empty()) {  // same for every bond of a run: perfectly predicted
+    const Sym3 e0 = mean(p.prestrain[i], p.prestrain[j]);
+    k.du += (e0 * g.n) * g.l;
+    k.strain = Sym3{k.strain.xx + e0.xx, k.strain.yy + e0.yy, k.strain.zz + e0.zz,
+                    k.strain.yz + e0.yz, k.strain.xz + e0.xz, k.strain.xy + e0.xy};
+  }
+  return k;
 }
 
 // Sets p.f to the sum of continuum bond forces. Bonds whose state changes to broken are appended to
@@ -93,7 +100,9 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
 }
 
 DLSM_INLINE JointKinematics joint_kinematics(const Particles& p, const JointBonds& g, std::size_t e) {
-  return {p.u[static_cast<std::size_t>(g.j[e])] - p.u[static_cast<std::size_t>(g.i[e])], g.normal[e], g.area[e]};
+  JointKinematics k{p.u[static_cast<std::size_t>(g.j[e])] - p.u[static_cast<std::size_t>(g.i[e])], g.normal[e], g.area[e]};
+  if (!g.du0.empty()) k.du += g.du0[e];
+  return k;
 }
 
 struct JointEvent {

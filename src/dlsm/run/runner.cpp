@@ -188,6 +188,17 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
   return d;
 }
 
+// Local strain plus the in-situ pre-strain, if any.
+std::vector<Sym3> total_strain(const Particles& p) {
+  if (p.prestrain.empty()) return p.strain;
+  std::vector<Sym3> out(p.strain.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const Sym3 &a = p.strain[i], &b = p.prestrain[i];
+    out[i] = {a.xx + b.xx, a.yy + b.yy, a.zz + b.zz, a.yz + b.yz, a.xz + b.xz, a.xy + b.xy};
+  }
+  return out;
+}
+
 class Outputs {
  public:
   // With `resume`, the CSV files keep their rows up to the checkpoint's step and grow from there, and the
@@ -303,7 +314,7 @@ class Outputs {
     io::write_points_vtu(dir_ / "vtk" / name, pos,
                          {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
                           io::tensor_array("stress", stress),
-                          io::tensor_array("strain", p.strain), io::int32_array("body", body),
+                          io::tensor_array("strain", total_strain(p)), io::int32_array("body", body),
                           io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
     pvd_.add(s.time(), "vtk/" + name);
     if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame_ - 1);
@@ -466,6 +477,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (si < first_stage) {
       stages_json.push_back({{"name", st.name}, {"end", "before resume"}});
       continue;
+    }
+    if (st.initial_stress) {
+      apply_initial_stress(model, *st.initial_stress);
+      log::info("stage '{}': initial stress applied (displacements restart from zero)", st.name);
     }
     solver.set_conditions(make_conditions(model, state));
 

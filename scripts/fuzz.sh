@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer fuzzers (preset `fuzz`, clang + ASan + UBSan) and runs each for FUZZ_SECONDS seconds
+# (default 60) on a copy of its seed corpus fuzz/corpus/NAME/ plus the regression inputs fuzz/regressions/NAME/.
+#
+#   scripts/fuzz.sh [--merge] [case|mesh]...
+#
+#   FUZZ_SECONDS=600 scripts/fuzz.sh          # both fuzzers, 10 minutes each
+#   FUZZ_SECONDS=300 scripts/fuzz.sh mesh     # only the mesh fuzzer
+#   scripts/fuzz.sh --merge                   # also merge new coverage back into fuzz/corpus/NAME/
+#
+# A crash, sanitizer report, escaped exception, hang (> FUZZ_TIMEOUT s per input, default 10), leak or
+# allocation above FUZZ_RSS_MB (default 2048) stops that fuzzer; its input is saved under fuzz/crashes/NAME/
+# and the script exits non-zero after running the others. Reproduce with
+#   build/fuzz/fuzz/NAME_fuzzer fuzz/crashes/NAME/crash-...
+# A fixed crash input belongs in fuzz/regressions/NAME/ (checked by the unit tests).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+merge=0
+names=()
+for arg in "$@"; do
+  case "$arg" in
+    --merge) merge=1 ;;
+    case | mesh) names+=("$arg") ;;
+    -h | --help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "fuzz.sh: unknown argument '$arg' (expected --merge, case or mesh)" >&2; exit 2 ;;
+  esac
+done
+[ ${#names[@]} -eq 0 ] && names=(case mesh)
+
+seconds="${FUZZ_SECONDS:-60}"
+timeout="${FUZZ_TIMEOUT:-10}"
+rss="${FUZZ_RSS_MB:-2048}"
+jobs="${FUZZ_BUILD_JOBS:-$(nproc)}"
+
+cmake --preset fuzz > /dev/null
+cmake --build --preset fuzz -j "$jobs"
+
+# The library is fuzzed single-threaded: libFuzzer runs one input at a time, and threads only add noise.
+export OMP_NUM_THREADS=1
+# Temporary files of the fuzzers (the mesh fuzzer writes its input to a file) stay in the build tree.
+mkdir -p build/fuzz/tmp
+export TMPDIR="$PWD/build/fuzz/tmp"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+
+failed=()
+for name in "${names[@]}"; do
+  fuzzer="build/fuzz/fuzz/${name}_fuzzer"
+  work="build/fuzz/work/$name"
+  crashes="fuzz/crashes/$name"
+  rm -rf "$work"
+  mkdir -p "$work/corpus" "$crashes" "fuzz/regressions/$name"
+  cp -r "fuzz/corpus/$name/." "$work/corpus/"
+  echo "fuzz.sh: $name for ${seconds}s (corpus $(find "$work/corpus" -type f | wc -l) files, crashes to $crashes/)"
+  status=0
+  # The first directory receives the new inputs; the regression inputs are read only.
+  "$fuzzer" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb="$rss" -max_len=16384 \
+    -dict="fuzz/$name.dict" -artifact_prefix="$crashes/" -print_final_stats=1 \
+    "$work/corpus" "fuzz/regressions/$name" > "$work/log.txt" 2>&1 || status=$?
+  grep -E "^stat::number_of_executed_units|^stat::new_units_added|^stat::peak_rss_mb" "$work/log.txt" |
+    sed "s/^/fuzz.sh: $name: /" || true
+  if [ "$status" -ne 0 ]; then
+    echo "fuzz.sh: $name FAILED (exit $status); log $work/log.txt, input in $crashes/:" >&2
+    grep -E "ERROR|==[0-9]+==|SUMMARY|runtime error|uncaught|Test unit written|deadly|Timeout|out-of-memory" \
+      "$work/log.txt" | head -20 >&2 || true
+    failed+=("$name")
+    continue
+  fi
+  if [ "$merge" -eq 1 ]; then
+    before=$(find "fuzz/corpus/$name" -type f | wc -l)
+    "$fuzzer" -merge=1 -timeout="$timeout" -rss_limit_mb="$rss" -max_len=16384 \
+      "fuzz/corpus/$name" "$work/corpus" > "$work/merge.txt" 2>&1
+    echo "fuzz.sh: $name: merged $(($(find "fuzz/corpus/$name" -type f | wc -l) - before)) new inputs into fuzz/corpus/$name/"
+  fi
+done
+
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz.sh: findings in: ${failed[*]} (inputs under fuzz/crashes/)" >&2
+  exit 1
+fi
+echo "fuzz.sh: no findings"

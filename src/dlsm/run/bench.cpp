@@ -1,0 +1,224 @@
+#include "dlsm/run/bench.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "dlsm/core/error.hpp"
+#include "dlsm/core/log.hpp"
+#include "dlsm/joints/geometry.hpp"
+#include "dlsm/model/model.hpp"
+#include "dlsm/physics/kernels.hpp"
+#include "dlsm/solver/solver.hpp"
+
+namespace dlsm::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// A "Vm...:  1234 kB" line of /proc/self/status, in bytes; -1 if absent.
+long long proc_status_bytes(const char* key) {
+  std::ifstream is("/proc/self/status");
+  std::string line;
+  const std::string prefix = std::string(key) + ":";
+  while (std::getline(is, line)) {
+    if (line.rfind(prefix, 0) != 0) continue;
+    std::istringstream ss(line.substr(prefix.size()));
+    long long kb = -1;
+    ss >> kb;
+    return kb >= 0 ? kb * 1024 : -1;
+  }
+  return -1;
+}
+
+Model build_block(const BenchOptions& o, int& planes) {
+  LatticeSpec lattice;  // cubic II, d = 1
+  Material rock;
+  rock.name = "rock";
+  rock.E = 1e9;
+  rock.nu = 0.2;
+  rock.density = 2450;
+  Body block;
+  block.name = "block";
+  block.material = 0;
+  // Particles sit at cell centres (i + 1/2) d: a box of n d holds n particles per side.
+  const double side = o.n * lattice.d;
+  block.shape.lo = Vec3::Zero();
+  block.shape.hi = Vec3::Constant(side);
+  std::vector<Joint> joints;
+  planes = 0;
+  if (o.joint_spacing > 0) {
+    Joint jt;
+    jt.name = "set";
+    jt.law = JointLawKind::kMohrCoulomb;
+    jt.props.kn = 1e9;  // Pa/m
+    jt.props.ks = 1e9;
+    jt.props.tensile_strength = 1e5;  // Pa
+    jt.props.cohesion = 1e5;
+    jt.props.friction_deg = 30;
+    try {
+      jt.surfaces = joints::joint_set("set", 60.0, 30.0, Vec3::Constant(0.5 * side), o.joint_spacing,
+                                      block.shape.lo, block.shape.hi);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(fmt::format("--joints {}: {}", o.joint_spacing, e.what()));
+    }
+    planes = static_cast<int>(jt.surfaces.size());
+    if (planes == 0)
+      throw InputError(fmt::format("--joints {}: the joint set has no plane inside the block of side {} m "
+                                   "(expected a spacing smaller than the block)",
+                                   o.joint_spacing, side));
+    joints.push_back(std::move(jt));
+  }
+  return build_model(lattice, {rock}, {block}, std::move(joints));
+}
+
+// Back to the initial state: no displacement, the initial velocities, every bond intact.
+void reset(Model& m, const std::vector<Vec3>& v0) {
+  auto& p = m.particles;
+  std::fill(p.u.begin(), p.u.end(), Vec3::Zero());
+  std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
+  std::fill(p.strain.begin(), p.strain.end(), Sym3{});
+  p.v = v0;
+  std::fill(m.bonds.state.begin(), m.bonds.state.end(), std::uint8_t{kIntact});
+  for (JointBonds* g : {&m.joint_mc, &m.joint_urd}) std::fill(g->state.begin(), g->state.end(), JointState{});
+}
+
+}  // namespace
+
+long long current_rss_bytes() { return proc_status_bytes("VmRSS"); }
+
+long long peak_rss_bytes() {
+  const long long hwm = proc_status_bytes("VmHWM");
+  if (hwm >= 0) return hwm;
+  rusage ru{};
+  if (getrusage(RUSAGE_SELF, &ru) != 0) return -1;
+  return static_cast<long long>(ru.ru_maxrss) * 1024;  // kB on Linux
+}
+
+std::vector<BenchRecord> run_bench(const BenchOptions& o) {
+  if (o.n < 2 || o.n > 2000) throw InputError(fmt::format("--n {}: expected particles per side in [2, 2000]", o.n));
+  if (o.steps < 1) throw InputError(fmt::format("--steps {}: expected a positive number of steps", o.steps));
+  if (o.repeat < 1) throw InputError(fmt::format("--repeat {}: expected a positive number of runs", o.repeat));
+  if (o.threads.empty()) throw InputError("--threads: expected a list of thread counts, e.g. 1,2");
+  for (int t : o.threads)
+    if (t < 1 || t > 4096) throw InputError(fmt::format("--threads: {} is not a thread count (expected 1 or more)", t));
+  if (!(o.joint_spacing >= 0) || !std::isfinite(o.joint_spacing))
+    throw InputError(fmt::format("--joints {}: expected a positive joint spacing in m", o.joint_spacing));
+
+  const auto t_build = Clock::now();
+  int planes = 0;
+  Model m = build_block(o, planes);
+  const double build_seconds = seconds_since(t_build);
+  const long long rss_build = current_rss_bytes();
+  const auto np = static_cast<std::size_t>(m.particles.size());
+  const double dt = stable_time_step(m, 0.5);
+  log::info("bench: {} particles, {} continuum bonds, {} joint bonds ({} planes), built in {:.2f} s, dt {:.4g} s", np,
+            m.bonds.size(), m.joint_mc.size(), planes, build_seconds, dt);
+
+  std::vector<Vec3> v0(np);
+  std::mt19937_64 rng(o.seed);
+  std::uniform_real_distribution<double> uni(-1e-3, 1e-3);
+  for (auto& v : v0)
+    for (int c = 0; c < 3; ++c) v[c] = uni(rng);
+
+  std::vector<BenchRecord> out;
+  for (int t : o.threads) {
+    omp_set_num_threads(t);
+    BenchRecord r;
+    r.seconds = kInf;
+    for (int rep = 0; rep < o.repeat; ++rep) {
+      reset(m, v0);
+      Solver solver(m, dt);
+      solver.step();  // warm-up: first touch, thread pool start
+      const auto t0 = Clock::now();
+      for (int s = 0; s < o.steps; ++s) solver.step();
+      r.seconds = std::min(r.seconds, seconds_since(t0));
+      // A broken continuum bond would change the strain moments; the reset does not restore them.
+      DLSM_CHECK(solver.broken_count() == 0, "bench: a continuum bond broke (the velocities are too large)");
+      r.kinetic_energy = solver.quick_metrics().kinetic_energy;
+    }
+    r.n = o.n;
+    r.particles = static_cast<long long>(np);
+    r.continuum_bonds = static_cast<long long>(m.bonds.size());
+    r.joint_bonds = static_cast<long long>(m.joint_mc.size() + m.joint_urd.size());
+    r.bonds = r.continuum_bonds + r.joint_bonds;
+    r.joint_planes = planes;
+    r.steps = o.steps;
+    r.threads = omp_get_max_threads();
+    r.repeat = o.repeat;
+    r.dt = dt;
+    r.build_seconds = build_seconds;
+    r.seconds_per_step = r.seconds / o.steps;
+    r.particle_steps_per_second = double(r.particles) * o.steps / r.seconds;
+    r.bond_steps_per_second = double(r.bonds) * o.steps / r.seconds;
+    r.rss_after_build_bytes = rss_build;
+    r.peak_rss_bytes = peak_rss_bytes();
+    r.peak_bytes_per_particle = double(r.peak_rss_bytes) / double(r.particles);
+    out.push_back(r);
+  }
+  return out;
+}
+
+nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
+  auto a = nlohmann::ordered_json::array();
+  for (const auto& r : records)
+    a.push_back({{"n", r.n},
+                 {"particles", r.particles},
+                 {"continuum_bonds", r.continuum_bonds},
+                 {"joint_bonds", r.joint_bonds},
+                 {"bonds", r.bonds},
+                 {"joint_planes", r.joint_planes},
+                 {"steps", r.steps},
+                 {"threads", r.threads},
+                 {"repeat", r.repeat},
+                 {"dt", r.dt},
+                 {"build_seconds", r.build_seconds},
+                 {"seconds", r.seconds},
+                 {"seconds_per_step", r.seconds_per_step},
+                 {"particle_steps_per_second", r.particle_steps_per_second},
+                 {"bond_steps_per_second", r.bond_steps_per_second},
+                 {"kinetic_energy", r.kinetic_energy},
+                 {"rss_after_build_bytes", r.rss_after_build_bytes},
+                 {"peak_rss_bytes", r.peak_rss_bytes},
+                 {"peak_bytes_per_particle", r.peak_bytes_per_particle}});
+  return a;
+}
+
+void write_json(const std::filesystem::path& path, const std::vector<BenchRecord>& records) {
+  std::ofstream os(path);
+  if (!os) throw RuntimeError(fmt::format("--json {}: cannot open the file for writing", path.string()));
+  os << to_json(records).dump(2) << '\n';
+  os.close();
+  if (!os) throw RuntimeError(fmt::format("--json {}: writing failed", path.string()));
+}
+
+std::string format_report(const std::vector<BenchRecord>& records) {
+  if (records.empty()) return "";
+  const auto& f = records.front();
+  std::string s = fmt::format(
+      "dlsm bench: cubic II block n = {} ({} particles), {} bonds ({} continuum, {} joint in {} planes), "
+      "{} steps (+1 warm-up), best of {}, dt = {:.4g} s, model build {:.2f} s\n",
+      f.n, f.particles, f.bonds, f.continuum_bonds, f.joint_bonds, f.joint_planes, f.steps, f.repeat, f.dt,
+      f.build_seconds);
+  s += fmt::format("{:>7} {:>10} {:>12} {:>18} {:>16} {:>11} {:>14}\n", "threads", "wall [s]", "step [ms]",
+                   "particle-steps/s", "bond-steps/s", "peak [MB]", "peak [B/part]");
+  for (const auto& r : records)
+    s += fmt::format("{:>7} {:>10.4f} {:>12.4f} {:>18.4e} {:>16.4e} {:>11.1f} {:>14.1f}\n", r.threads, r.seconds,
+                     1e3 * r.seconds_per_step, r.particle_steps_per_second, r.bond_steps_per_second,
+                     double(r.peak_rss_bytes) / 1048576.0, r.peak_bytes_per_particle);
+  s += fmt::format("peak memory includes the model build (resident after the build: {:.1f} MB, {:.1f} B/particle)\n",
+                   double(f.rss_after_build_bytes) / 1048576.0, double(f.rss_after_build_bytes) / double(f.particles));
+  return s;
+}
+
+}  // namespace dlsm::bench

@@ -1,0 +1,60 @@
+// `dlsm bench`: a fixed benchmark of the full step (local strain, continuum normal and shear springs,
+// joint springs, integration) on a cubic II block of n^3 particles, built with build_model directly (no
+// case file). Reports throughput (particle-steps/s, bond-steps/s) per thread count and peak memory per
+// particle. The library only measures; the application prints.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace dlsm::bench {
+
+struct BenchOptions {
+  int n = 40;                      // particles per side: n^3 particles
+  int steps = 200;                 // timed steps (after one warm-up step)
+  std::vector<int> threads{1, 2};  // one record per thread count (omp_set_num_threads)
+  double joint_spacing = 0;        // > 0: cut the block by a joint set (dip 60, dip direction 30) of this spacing
+  int repeat = 1;                  // timed runs per thread count (state reset between them); the best is reported
+  std::uint64_t seed = 42;         // initial velocities: uniform in [-1e-3, 1e-3] m/s per component
+};
+
+struct BenchRecord {
+  int n = 0;
+  long long particles = 0;
+  long long continuum_bonds = 0;
+  long long joint_bonds = 0;
+  long long bonds = 0;       // continuum + joint
+  int joint_planes = 0;      // planes of the joint set (0: no joints)
+  int steps = 0;             // timed steps
+  int threads = 0;           // omp_get_max_threads() during the run
+  int repeat = 0;
+  double dt = 0;             // time step, s
+  double build_seconds = 0;  // build_model wall time (once, shared by all records)
+  double seconds = 0;        // best wall time of the step loop alone
+  double seconds_per_step = 0;
+  double particle_steps_per_second = 0;
+  double bond_steps_per_second = 0;
+  double kinetic_energy = 0;  // after the timed steps: identical for every thread count (bitwise)
+  long long rss_after_build_bytes = 0;  // resident set right after the model build
+  long long peak_rss_bytes = 0;         // peak resident set of the process so far (includes the build)
+  double peak_bytes_per_particle = 0;
+};
+
+// Builds the block and runs the benchmark for every thread count. Throws InputError for bad options.
+std::vector<BenchRecord> run_bench(const BenchOptions& options);
+
+// Resident set of this process: current (VmRSS) and peak (VmHWM, or getrusage ru_maxrss), bytes.
+long long current_rss_bytes();
+long long peak_rss_bytes();
+
+nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records);
+// Writes to_json(records) to path (throws RuntimeError if it cannot be written).
+void write_json(const std::filesystem::path& path, const std::vector<BenchRecord>& records);
+// A human-readable report of the records (one line per thread count, plus the model's sizes).
+std::string format_report(const std::vector<BenchRecord>& records);
+
+}  // namespace dlsm::bench
