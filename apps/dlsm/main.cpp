@@ -4,6 +4,7 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <csignal>
@@ -16,7 +17,9 @@
 #include "dlsm/core/log.hpp"
 #include "dlsm/io/case.hpp"
 #include "dlsm/run/bench.hpp"
+#include "dlsm/analysis/wedge.hpp"
 #include "dlsm/run/runner.hpp"
+#include "dlsm/run/sweep.hpp"
 
 namespace {
 
@@ -108,6 +111,69 @@ void parse_checkpoint_every(const std::string& text, dlsm::RunOptions& opt) {
   }
 }
 
+std::vector<double> split_numbers(const std::string& text, const char* option) {
+  std::vector<double> out;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    const auto comma = text.find(',', pos);
+    const std::string item = text.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v))
+      throw dlsm::InputError(fmt::format("{} {}: '{}' is not a number (expected comma-separated numbers)", option, text, item));
+    out.push_back(v);
+    if (comma == std::string::npos) break;
+    pos = comma + 1;
+  }
+  return out;
+}
+
+void plot_sweep(const std::filesystem::path& dir) {
+  const std::filesystem::path script = std::filesystem::path(DLSM_SCRIPTS_DIR) / "plot_sweep.py";
+  if (!std::filesystem::exists(script) || !std::filesystem::exists("/usr/bin/python3")) {
+    std::printf("plots: run /usr/bin/python3 scripts/plot_sweep.py %s\n", dir.c_str());
+    return;
+  }
+  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' '" + dir.string() + "'";
+  if (std::system(cmd.c_str()) != 0) dlsm::log::warn("plotting failed: {}", cmd);
+}
+
+int run_wedge(const std::vector<std::string>& planes, double friction, const std::string& roof, double height,
+              double unit_weight, double sigma_n) {
+  auto dip_dd = [](const std::string& t, double& dip, std::string& rest) {
+    const auto slash = t.find('/');
+    if (slash == std::string::npos) throw dlsm::InputError(fmt::format("'{}': expected DIP/DIPDIR, e.g. 40/130", t));
+    dip = split_numbers(t.substr(0, slash), "--plane").at(0);
+    rest = t.substr(slash + 1);
+  };
+  if (!roof.empty()) {
+    double dip = 0;
+    std::string dds;
+    dip_dd(roof, dip, dds);
+    if (!(unit_weight > 0) || !(sigma_n >= 0))
+      throw dlsm::InputError("wedge --roof: give --unit-weight (N/m^3, > 0) and --sigma-n (Pa, >= 0)");
+    const auto p = dlsm::analysis::roof_pyramid(dip, split_numbers(dds, "--roof"), height);
+    double area = 0;
+    for (double a : p.face_areas) area += a;
+    const double W = unit_weight * p.volume;
+    const double phi = dlsm::analysis::roof_wedge_critical_friction(W, sigma_n, area, dip);
+    std::printf("roof wedge: %zu faces dipping %g deg, height %g m: volume %.6g m^3, weight %.6g N, face area %.6g m^2 each\n"
+                "critical friction angle (sigma_n = %g Pa on every face): %.4f deg\n",
+                p.face_areas.size(), dip, height, p.volume, W, p.face_area_each, sigma_n, phi);
+    return kOk;
+  }
+  if (planes.size() != 2) throw dlsm::InputError("wedge: give two --plane DIP/DIPDIR (or --roof for a roof wedge)");
+  double dipA = 0, dipB = 0;
+  std::string ddA, ddB;
+  dip_dd(planes[0], dipA, ddA);
+  dip_dd(planes[1], dipB, ddB);
+  const double a = split_numbers(ddA, "--plane").at(0), b = split_numbers(ddB, "--plane").at(0);
+  const auto r = dlsm::analysis::two_plane_wedge(dipA, a, dipB, b, friction);
+  std::printf("%s\ncritical friction angle: %.4f deg\n", dlsm::analysis::describe(r).c_str(),
+              dlsm::analysis::critical_friction_two_plane(dipA, a, dipB, b));
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -147,10 +213,76 @@ int main(int argc, char** argv) {
   bench->add_option("--repeat", bench_opt.repeat, "timed runs per thread count; the best is reported")->capture_default_str();
   bench->add_option("--json", bench_json, "also write the results to this file (JSON array, one record per thread count)");
 
+  // Friction (or any stage value) sweep from one consolidated state.
+  dlsm::SweepOptions sw;
+  std::string values_text, bisect_text, criterion = "displacement";
+  bool no_plot = false;
+  auto* sweep = app.add_subcommand("sweep", "Run the last stage of a case for several values of one of its keys, "
+                                            "each resumed from the same consolidated checkpoint; bisect for the critical value");
+  sweep->add_option("case", case_file, "case file (TOML)")->required();
+  sweep->add_option("--parameter,-p", sw.parameter, "key of the sweep stage, e.g. stages.1.joints.A.friction")->required();
+  sweep->add_option("--values", values_text, "comma-separated values to run, e.g. 30,32,34");
+  sweep->add_option("--bisect", bisect_text, "LO:HI bracket (LO unstable, HI stable) for the critical value");
+  sweep->add_option("--tolerance", sw.tolerance, "bisection tolerance (default 0.1)");
+  sweep->add_option("--monitor", sw.monitor, "monitor judged for stability")->required();
+  sweep->add_option("--criterion", criterion, "displacement (of the monitor during the sweep stage) or velocity (at its end)")
+      ->check(CLI::IsMember({"displacement", "velocity"}));
+  sweep->add_option("--threshold", sw.threshold, "stable when the criterion is below this (m or m/s)")->required();
+  sweep->add_option("--stage", sw.stage, "the sweep stage, 1-based (default: the last)");
+  sweep->add_option("--out,-o", out_dir, "output directory (default: results/<case name>_sweep)");
+  sweep->add_option("--set,-s", overrides, "override a case value for every run")->take_all();
+  sweep->add_option("--threads,-j", threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
+  sweep->add_flag("--no-plot", no_plot, "do not call scripts/plot_sweep.py");
+
+  // Analytic references.
+  std::vector<std::string> planes;
+  double friction = 30, roof_height = 1, unit_weight = 0, sigma_n = 0;
+  std::string roof_dips;
+  auto* wedge = app.add_subcommand("wedge", "Analytic critical friction angle of a wedge (Hoek & Bray two-plane wedge, or "
+                                            "the symmetric roof wedge of Goodman et al.)");
+  wedge->add_option("--plane", planes, "DIP/DIPDIR of a plane (twice for a slope wedge, e.g. --plane 40/130 --plane 60/220)");
+  wedge->add_option("--friction", friction, "friction angle for the factor of safety, degrees");
+  wedge->add_option("--roof", roof_dips, "roof wedge: DIP/DD1,DD2,... (e.g. 60/30,150,270)");
+  wedge->add_option("--height", roof_height, "roof wedge height, m");
+  wedge->add_option("--unit-weight", unit_weight, "roof wedge unit weight rho g, N/m^3 (e.g. 20000)");
+  wedge->add_option("--sigma-n", sigma_n, "roof wedge: compressive normal stress on every face, Pa");
+
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
 
   try {
+    if (wedge->parsed()) return run_wedge(planes, friction, roof_dips, roof_height, unit_weight, sigma_n);
+    if (sweep->parsed()) {
+      sw.criterion = criterion == "velocity" ? dlsm::SweepOptions::Criterion::kVelocity
+                                             : dlsm::SweepOptions::Criterion::kDisplacement;
+      if (sw.stage > 0) sw.stage -= 1;
+      for (const auto& v : split_numbers(values_text, "--values")) sw.values.push_back(v);
+      if (!bisect_text.empty()) {
+        const auto c = bisect_text.find(':');
+        if (c == std::string::npos) throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
+        const auto lo = split_numbers(bisect_text.substr(0, c), "--bisect"), hi = split_numbers(bisect_text.substr(c + 1), "--bisect");
+        if (lo.size() != 1 || hi.size() != 1) throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
+        sw.bracket = std::make_pair(lo[0], hi[0]);
+      }
+      if (sw.values.empty() && !sw.bracket) throw dlsm::InputError("sweep: give --values, --bisect, or both");
+      sw.out_dir = out_dir.empty() ? std::filesystem::path("results") / (std::filesystem::path(case_file).stem().string() + "_sweep")
+                                   : std::filesystem::path(out_dir);
+      sw.report = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+      dlsm::log::set_level(dlsm::log::Level::warn);
+      const auto r = dlsm::run_sweep(case_file, overrides, sw);
+      std::printf("\n%-12s %-14s %-14s %s\n", "value", "displacement", "velocity", "stable");
+      auto rows = r.rows;
+      std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
+      for (const auto& row : rows)
+        std::printf("%-12g %-14.4e %-14.4e %s\n", row.value, row.displacement, row.velocity, row.stable ? "yes" : "no");
+      if (r.critical)
+        std::printf("critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection runs\n",
+                    *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs);
+      std::printf("consolidation %.1f s, total %.1f s for %zu runs; table in %s\n", r.base_wall_seconds, r.total_wall_seconds,
+                  r.rows.size(), (sw.out_dir / "sweep.csv").c_str());
+      if (!no_plot) plot_sweep(sw.out_dir);
+      return kOk;
+    }
     if (bench->parsed()) {
       const auto records = dlsm::bench::run_bench(bench_opt);
       std::fputs(dlsm::bench::format_report(records).c_str(), stdout);
@@ -160,16 +292,11 @@ int main(int argc, char** argv) {
     dlsm::RunOptions opt;
     dlsm::io::CaseSpec spec;
     if (run->parsed() && !resume.empty()) {
-      if (!case_file.empty() || !overrides.empty())
-        throw dlsm::InputError("--resume: the case and its values come from the checkpoint; give no case file or --set");
+      if (!case_file.empty())
+        throw dlsm::InputError("--resume: the case comes from the checkpoint; give no case file (--set may change "
+                               "later stages and outputs)");
       const auto header = dlsm::io::read_checkpoint_header(resume);
-      toml::table input;
-      try {
-        input = toml::parse(header.case_text);
-      } catch (const toml::parse_error& e) {
-        throw dlsm::InputError(fmt::format("checkpoint '{}' holds an unreadable case: {}", resume, e.description()));
-      }
-      spec = dlsm::io::parse_case(std::move(input), header.base_dir);
+      spec = dlsm::resume_case(header, overrides, resume);
       opt.resume = resume;
       if (out_dir.empty()) out_dir = std::filesystem::path(resume).parent_path().string();
       if (out_dir.empty()) out_dir = ".";

@@ -214,7 +214,7 @@ class Outputs {
     open_csv(broken_, dir / "broken_bonds.csv", "step,time,x,y,z,mode,kind", resume);
     if (c.output.vtk) fs::create_directories(dir / "vtk");
     if (c.output.vtk && !m.joints.empty()) write_joints(m);
-    if (resume) {
+    if (resume && !resume->particle_frames.empty()) {
       for (const auto& e : resume->particle_frames) pvd_.add(e.time, e.file);
       for (const auto& e : resume->bond_frames) bonds_pvd_.add(e.time, e.file);
       frame_ = static_cast<int>(resume->particle_frames.size());
@@ -381,6 +381,38 @@ std::string format_reason(const char* r) { return r; }
 
 }  // namespace
 
+io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<std::string>& overrides,
+                         const std::string& checkpoint_name) {
+  toml::table original;
+  try {
+    original = toml::parse(header.case_text);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("checkpoint '{}' holds an unreadable case: {}", checkpoint_name, e.description()));
+  }
+  toml::table input = original;
+  for (const auto& o : overrides) io::apply_override(input, o);
+  auto text = [](const toml::node* n) {
+    std::ostringstream os;
+    if (n) n->visit([&](auto&& v) { os << v; });
+    return os.str();
+  };
+  for (const char* key : {"lattice", "materials", "bodies", "joints", "solver"})
+    if (text(original.get(key)) != text(input.get(key)))
+      throw InputError(fmt::format("--set changes '{}', which defines the model saved in checkpoint '{}'; a resumed run "
+                                   "can change only stages from the resumed one on and outputs",
+                                   key, checkpoint_name));
+  const auto* so = original["stages"].as_array();
+  const auto* si = input["stages"].as_array();
+  if (!so || !si || so->size() != si->size())
+    throw InputError(fmt::format("--set changes the number of stages of checkpoint '{}'", checkpoint_name));
+  const std::size_t started = static_cast<std::size_t>(header.clock.stage_index) + (header.clock.stage_step > 0 ? 1 : 0);
+  for (std::size_t k = 0; k < std::min(started, so->size()); ++k)
+    if (text(so->get(k)) != text(si->get(k)))
+      throw InputError(fmt::format("--set changes stage {} ('stages[{}]'), which checkpoint '{}' has already {}", k + 1, k,
+                                   checkpoint_name, k + 1 == started && header.clock.stage_step > 0 ? "started" : "run"));
+  return io::parse_case(std::move(input), header.base_dir);
+}
+
 void validate_selections(const Model& model, const CaseSpec& c) {
   (void)resolve_monitors(model, c);
   StageState s;
@@ -397,6 +429,11 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
 
   std::optional<io::CheckpointHeader> resume;
   if (opt.resume) resume = io::read_checkpoint_header(*opt.resume);
+  std::optional<io::CheckpointHeader> output_resume = resume;  // what the outputs continue from
+  if (output_resume && opt.fresh_outputs) {
+    output_resume->particle_frames.clear();
+    output_resume->bond_frames.clear();
+  }
 
   Model model = build_case_model(c);
   const double dt_stable = stable_time_step(model, c.safety_factor);
@@ -434,8 +471,9 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   log::info("time step {:.4g} s (safety factor {}), results in {}", dt, c.safety_factor, opt.out_dir.string());
 
   Solver solver(model, dt);
-  Outputs out(opt.out_dir, c, model, std::move(monitors), resume ? &*resume : nullptr);
-  RunResult result{"completed", "", 0, 0, {}};
+  Outputs out(opt.out_dir, c, model, std::move(monitors),
+              output_resume && !opt.fresh_outputs ? &*output_resume : nullptr);
+  RunResult result{"completed", "", 0, 0, {}, {}};
   nlohmann::json stages_json = nlohmann::json::array();
   StageState state;
   const double blowup = 10.0 * model.diagonal();
@@ -463,7 +501,12 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     next_checkpoint_time = (std::floor(resume->clock.time / opt.checkpoint_every_time + 1e-9) + 1) * opt.checkpoint_every_time;
 
   const std::size_t first_stage = resume ? static_cast<std::size_t>(resume->clock.stage_index) : 0;
-  if (!resume) out.history_row(solver, c.stages.front().name, solver.metrics());
+  if (!resume || opt.fresh_outputs) {
+    if (resume) solver.restore({resume->clock.time, 0, resume->clock.steps, resume->clock.broken_continuum,
+                                resume->clock.broken_joint, resume->clock.last_ratio});
+    out.history_row(solver, c.stages[resume ? static_cast<std::size_t>(resume->clock.stage_index) : 0].name,
+                    solver.metrics());
+  }
   bool halted = false;  // interrupted or stopped: leave without the stage-end outputs
   for (std::size_t si = 0; si < c.stages.size() && result.status == "completed" && !halted; ++si) {
     const StageSpec& st = c.stages[si];
@@ -472,13 +515,23 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (st.damping) state.damping = *st.damping;
     if (st.fixes) state.fixes = *st.fixes;
     if (st.pressures) state.pressures = *st.pressures;
+    if (static_cast<int>(si) == opt.stop_before_stage && !(resume && si == first_stage)) {
+      checkpoint(static_cast<int>(si), 0);
+      result.status = "stopped";
+      result.message = fmt::format("stopped before stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: "
+                                   "dlsm run --resume {}",
+                                   st.name, solver.steps(), solver.time(), checkpoint_file.string());
+      halted = true;
+      break;
+    }
     apply_material_changes(model, st);
     apply_joint_changes(model, st);
     if (si < first_stage) {
       stages_json.push_back({{"name", st.name}, {"end", "before resume"}});
       continue;
     }
-    if (st.initial_stress) {
+    const bool mid_stage_resume = resume && si == first_stage && resume->clock.stage_step > 0;
+    if (st.initial_stress && !mid_stage_resume) {
       apply_initial_stress(model, *st.initial_stress);
       log::info("stage '{}': initial stress applied (displacements restart from zero)", st.name);
     }
@@ -574,6 +627,7 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   nlohmann::json mons = nlohmann::json::object();
   for (const auto& mon : out.monitors()) {
     const auto [u, v] = monitor_values(model.particles, mon);
+    result.monitors[mon.name] = {u, v};
     mons[mon.name] = {{"particles", mon.particles.size()},
                       {"position", {mon.position.x(), mon.position.y(), mon.position.z()}},
                       {"ux", u.x()}, {"uy", u.y()}, {"uz", u.z()}, {"vx", v.x()}, {"vy", v.y()}, {"vz", v.z()},

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -32,8 +33,12 @@ struct RunOptions {
   long long checkpoint_every_steps = 0;              // 0: none
   double checkpoint_every_time = 0;                  // simulated seconds; 0: none
   long long stop_after_steps = 0;                    // stop (with a checkpoint) once the run has done this many steps
-  // Resume from this checkpoint (the case must be the one parsed from its header's case_text).
+  // Stop (with a checkpoint at the boundary) before this stage index starts; -1: never.
+  int stop_before_stage = -1;
+  // Resume from this checkpoint. The case must be its header's case_text, possibly with overrides of
+  // later stages and outputs (check_resume_overrides).
   std::optional<std::filesystem::path> resume;
+  bool fresh_outputs = false;  // on resume, start new histories and series instead of continuing them
 };
 
 struct RunResult {
@@ -42,7 +47,13 @@ struct RunResult {
   long long steps = 0;
   double time = 0;
   std::filesystem::path checkpoint;  // the last checkpoint written, if any
+  std::map<std::string, std::pair<Vec3, Vec3>> monitors;  // final (u, v) of every monitor
 };
+
+// Parses a checkpoint's case with overrides and refuses overrides that would change the model
+// (lattice, materials, bodies, joints, solver) or a stage that the checkpoint has already started.
+io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<std::string>& overrides,
+                         const std::string& checkpoint_name);
 
 // Builds the model of a validated case (refusing non-physical geometry) and reports derived values.
 Model build_case_model(const io::CaseSpec& c);
