@@ -44,8 +44,8 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 
 struct Probe {
   const char* name;
-  std::string text;       // case file content
-  std::string extra;      // extra command-line arguments
+  std::string text;                 // case file content
+  std::string extra;                // extra command-line arguments
   std::vector<std::string> expect;  // substrings the message must contain
 };
 
@@ -62,7 +62,8 @@ TEST_P(BadInput, StopsWithClearMessageBeforeRunning) {
     if (std::string(cmd) == "run") args += " -q --out '" + out.string() + "'";
     const auto r = testing::run_dlsm(args, dir / "log.txt");
     EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.output;
-    for (const auto& s : p.expect) EXPECT_NE(r.output.find(s), std::string::npos) << cmd << " output: " << r.output << "\nmissing: " << s;
+    for (const auto& s : p.expect)
+      EXPECT_NE(r.output.find(s), std::string::npos) << cmd << " output: " << r.output << "\nmissing: " << s;
     EXPECT_EQ(r.output.find("internal"), std::string::npos) << r.output;
   }
   EXPECT_FALSE(std::filesystem::exists(out)) << "nothing may be written for bad input";
@@ -74,67 +75,111 @@ const std::string V = kValidCase;
 INSTANTIATE_TEST_SUITE_P(
     Classes, BadInput,
     ::testing::Values(
-        Probe{"unknown_key", replace(V, "density = 2450.0", "densty = 2450.0"), "",
+        Probe{"unknown_key",
+              replace(V, "density = 2450.0", "densty = 2450.0"),
+              "",
               {"unknown key 'materials.rock.densty'", "did you mean 'density'"}},
-        Probe{"unknown_top_level", V + "\n[solvr]\nsafety_factor = 0.3\n", "", {"unknown key 'solvr'", "did you mean 'solver'"}},
-        Probe{"missing_key", replace(V, "E = 1.0e9\n", ""), "", {"missing key 'materials.rock.E'", "Young's modulus"}},
+        Probe{"unknown_top_level",
+              V + "\n[solvr]\nsafety_factor = 0.3\n",
+              "",
+              {"unknown key 'solvr'", "did you mean 'solver'"}},
+        Probe{"missing_key",
+              replace(V, "E = 1.0e9\n", ""),
+              "",
+              {"missing key 'materials.rock.E'", "Young's modulus"}},
         Probe{"missing_stages", V.substr(0, V.find("[[stages]]")), "", {"missing key 'stages'"}},
-        Probe{"wrong_type", replace(V, "E = 1.0e9", "E = \"stiff\""), "",
+        Probe{"wrong_type",
+              replace(V, "E = 1.0e9", "E = \"stiff\""),
+              "",
               {"materials.rock.E = \"stiff\"", "expected Young's modulus in Pa: a positive number"}},
-        Probe{"nu_out_of_range", replace(V, "nu = 0.2", "nu = 0.6"), "",
+        Probe{"nu_out_of_range",
+              replace(V, "nu = 0.2", "nu = 0.6"),
+              "",
               {"materials.rock.nu = 0.6", "Poisson's ratio", "(-1, 0.5)"}},
-        Probe{"negative_density", replace(V, "density = 2450.0", "density = -2450.0"), "",
+        Probe{"negative_density",
+              replace(V, "density = 2450.0", "density = -2450.0"),
+              "",
               {"materials.rock.density = -2450.0", "a positive number"}},
-        Probe{"negative_size", replace(V, "particle_size = 1.0", "particle_size = -1.0"), "",
+        Probe{"negative_size",
+              replace(V, "particle_size = 1.0", "particle_size = -1.0"),
+              "",
               {"lattice.particle_size = -1.0", "a positive number"}},
-        Probe{"inverted_box", replace(V, "max = [4.0, 4.0, 4.0]", "max = [4.0, -4.0, 4.0]"), "",
+        Probe{"inverted_box",
+              replace(V, "max = [4.0, 4.0, 4.0]", "max = [4.0, -4.0, 4.0]"),
+              "",
               {"bodies[0].box.max", "positive size"}},
         Probe{"body_without_particles",
-              V + "\n[[bodies]]\nname = \"sliver\"\nmaterial = \"rock\"\nbox = { min = [10.0, 0.0, 0.0], max = [10.2, 0.2, 0.2] }\n",
-              "", {"body 'sliver' contains no particles"}},
-        Probe{"unknown_material", replace(V, "material = \"rock\"", "material = \"rok\""), "",
+              V + "\n[[bodies]]\nname = \"sliver\"\nmaterial = \"rock\"\nbox = { min = [10.0, 0.0, 0.0], max "
+                  "= [10.2, 0.2, 0.2] }\n",
+              "",
+              {"body 'sliver' contains no particles"}},
+        Probe{"unknown_material",
+              replace(V, "material = \"rock\"", "material = \"rok\""),
+              "",
               {"bodies[0].material = \"rok\"", "did you mean \"rock\""}},
-        Probe{"bad_face", replace(V, "face = \"z-\"", "face = \"z*\""), "", {"stages[0].fix[0].face = \"z*\"", "one of"}},
-        Probe{"bad_components", replace(V, "components = \"z\"", "components = \"w\""), "",
+        Probe{"bad_face",
+              replace(V, "face = \"z-\"", "face = \"z*\""),
+              "",
+              {"stages[0].fix[0].face = \"z*\"", "one of"}},
+        Probe{"bad_components",
+              replace(V, "components = \"z\"", "components = \"w\""),
+              "",
               {"stages[0].fix[0].components = \"w\"", "letters x, y, z"}},
         Probe{"empty_region",
-              replace(V, "face = \"z-\"", "region = { min = [20.0, 20.0, 20.0], max = [21.0, 21.0, 21.0] }"), "",
+              replace(V, "face = \"z-\"", "region = { min = [20.0, 20.0, 20.0], max = [21.0, 21.0, 21.0] }"),
+              "",
               {"stages[0].fix[0]", "contains no particle"}},
-        Probe{"no_stage_end", replace(V, "steps = 10\n", ""), "", {"stages[0]", "'duration'", "'until_ratio'"}},
+        Probe{
+            "no_stage_end", replace(V, "steps = 10\n", ""), "", {"stages[0]", "'duration'", "'until_ratio'"}},
         Probe{"toml_syntax", replace(V, "nu = 0.2", "nu = = 0.2"), "", {"case.toml:7", "TOML syntax error"}},
-        Probe{"bad_override_index", V, "--set 'stages[3].steps=5'", {"--set 'stages[3].steps=5'", "not an index"}},
-        Probe{"override_wrong_value", V, "--set materials.rock.nu=abc", {"materials.rock.nu = \"abc\"", "Poisson's ratio"}},
+        Probe{"bad_override_index",
+              V,
+              "--set 'stages[3].steps=5'",
+              {"--set 'stages[3].steps=5'", "not an index"}},
+        Probe{"override_wrong_value",
+              V,
+              "--set materials.rock.nu=abc",
+              {"materials.rock.nu = \"abc\"", "Poisson's ratio"}},
         Probe{"joint_cuts_no_bond",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                   "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 3.5] }\n",
-              "", {"joint 'j1' cuts no bond"}},
+              "",
+              {"joint 'j1' cuts no bond"}},
         Probe{"joint_friction_out_of_range",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 95.0\n"
                   "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n",
-              "", {"joints[0].friction = 95.0", "friction angle in degrees", "[0, 90)"}},
+              "",
+              {"joints[0].friction = 95.0", "friction angle in degrees", "[0, 90)"}},
         Probe{"joint_negative_stiffness",
               V + "\n[[joints]]\nname = \"j1\"\nkn = -1e8\nks = 1e8\nfriction = 30.0\n"
                   "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n",
-              "", {"joints[0].kn = -100000000.0", "joint normal stiffness in Pa/m: a positive number"}},
+              "",
+              {"joints[0].kn = -100000000.0", "joint normal stiffness in Pa/m: a positive number"}},
         Probe{"joint_mesh_missing",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                   "mesh = { file = \"no_such_mesh.stl\" }\n",
-              "", {"joints[0].mesh.file", "no_such_mesh.stl"}},
+              "",
+              {"joints[0].mesh.file", "no_such_mesh.stl"}},
         Probe{"joint_outside_model",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                   "disc = { dip = 0.0, dip_direction = 0.0, centre = [50.0, 50.0, 2.0], radius = 1.0 }\n",
-              "", {"joint 'j1' has no triangle inside the model"}},
+              "",
+              {"joint 'j1' has no triangle inside the model"}},
         Probe{"joint_two_geometries",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                   "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n"
                   "disc = { dip = 0.0, dip_direction = 0.0, centre = [2.0, 2.0, 2.0], radius = 1.0 }\n",
-              "", {"joints[0]: expected exactly one of 'plane', 'disc'"}},
+              "",
+              {"joints[0]: expected exactly one of 'plane', 'disc'"}},
         Probe{"stage_unknown_joint",
               V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                   "plane = { dip = 0.0, dip_direction = 0.0, point = [2.0, 2.0, 2.0] }\n"
                   "[[stages]]\nname = \"two\"\nsteps = 5\n[stages.joints.j2]\nfriction = 20.0\n",
-              "", {"stages[1].joints.j2", "did you mean \"j1\""}},
-        Probe{"huge_model", replace(V, "particle_size = 1.0", "particle_size = 1.0e-4"), "",
+              "",
+              {"stages[1].joints.j2", "did you mean \"j1\""}},
+        Probe{"huge_model",
+              replace(V, "particle_size = 1.0", "particle_size = 1.0e-4"),
+              "",
               {"lattice.particle_size = 0.0001", "particles", "GB of memory"}}),
     [](const ::testing::TestParamInfo<Probe>& param_info) { return std::string(param_info.param.name); });
 

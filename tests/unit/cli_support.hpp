@@ -1,13 +1,14 @@
 // Runs the dlsm program from tests and reads what it wrote.
 #pragma once
 
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 namespace dlsm::testing {
 
@@ -40,7 +41,9 @@ inline CliResult run_dlsm(const std::string& args, const std::filesystem::path& 
   return r;
 }
 
-inline std::string example(const std::string& rel) { return std::string(DLSM_SOURCE_DIR) + "/examples/" + rel; }
+inline std::string example(const std::string& rel) {
+  return std::string(DLSM_SOURCE_DIR) + "/examples/" + rel;
+}
 
 inline nlohmann::json summary(const std::filesystem::path& out) {
   return nlohmann::json::parse(read_file(out / "summary.json"));

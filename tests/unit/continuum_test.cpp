@@ -59,7 +59,8 @@ TEST(Continuum, RigidRotationGivesNoShearSpringForce) {
   // Finite rotation: the gradient R - I is antisymmetric to first order; the shear deformation is
   // second order in theta (|us| <= theta^2 l), whereas a two-body shear spring would see theta l.
   const Mat3 R = Eigen::AngleAxisd(theta, axis).toRotationMatrix();
-  for (std::size_t i = 0; i < p.x0.size(); ++i) p.u[i] = (R - Mat3::Identity()) * (p.x0[i] - Vec3(2.5, 2.5, 2.5));
+  for (std::size_t i = 0; i < p.x0.size(); ++i)
+    p.u[i] = (R - Mat3::Identity()) * (p.x0[i] - Vec3(2.5, 2.5, 2.5));
   compute_strain(p, m.bonds);
   double max_us = 0;
   for (std::size_t e = 0; e < m.bonds.size(); ++e) {

@@ -19,7 +19,8 @@ TEST(Energy, ConservedInUndampedFreeVibration) {
     const double L = 12.0;
     for (std::size_t i = 0; i < p.x0.size(); ++i) {
       const double z = p.x0[i].z();
-      p.v[i] = Vec3(0.002 * std::cos(2 * std::numbers::pi * z / L), 0.0, 0.01 * std::cos(std::numbers::pi * z / L));
+      p.v[i] = Vec3(0.002 * std::cos(2 * std::numbers::pi * z / L), 0.0,
+                    0.01 * std::cos(std::numbers::pi * z / L));
     }
     Solver s(m, stable_time_step(m, 0.5));
     s.set_conditions({});

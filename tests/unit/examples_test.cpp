@@ -1,11 +1,10 @@
 // Regression and verification runs of the dlsm program on the bundled examples.
 #include <gtest/gtest.h>
+#include <toml++/toml.h>
 
 #include <cmath>
 #include <sstream>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "cli_support.hpp"
 
@@ -95,8 +94,8 @@ double crossing_time(const Csv& h, const std::string& name, double level) {
 
 TEST(ExamplePWave, PulseTravelsAtPWaveSpeed) {
   const auto dir = temp_dir("pwave");
-  const auto r = run_dlsm("run " + example("pwave/pwave.toml") + " -q --threads 2 --out '" + dir.string() + "'",
-                          dir / "log.txt");
+  const auto r = run_dlsm(
+      "run " + example("pwave/pwave.toml") + " -q --threads 2 --out '" + dir.string() + "'", dir / "log.txt");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   // Analytic speed from the resolved input's material values.
   const auto input = toml::parse_file((dir / "resolved.toml").string());
@@ -110,7 +109,8 @@ TEST(ExamplePWave, PulseTravelsAtPWaveSpeed) {
   const double v0 = (*fix)["velocity"][2].value<double>().value();
   const double T = (*fix)["time_function"]["duration"].value<double>().value();
   const Csv h = read_history(dir / "history.csv");
-  const double ta = crossing_time(h, "near.uz", 0.25 * v0 * T), tb = crossing_time(h, "far.uz", 0.25 * v0 * T);
+  const double ta = crossing_time(h, "near.uz", 0.25 * v0 * T),
+               tb = crossing_time(h, "far.uz", 0.25 * v0 * T);
   const auto s = summary(dir);
   const double za = s["monitors"]["near"]["position"][2], zb = s["monitors"]["far"]["position"][2];
   const double c = (zb - za) / (tb - ta);

@@ -1,10 +1,11 @@
 // In-situ stress: after initialisation with fixed boundaries the interior carries the input stress and
 // the model is in equilibrium.
+#include "dlsm/physics/insitu.hpp"
+
 #include <gtest/gtest.h>
 
 #include "dlsm/io/case.hpp"
 #include "dlsm/joints/joints.hpp"
-#include "dlsm/physics/insitu.hpp"
 #include "dlsm/solver/solver.hpp"
 
 namespace dlsm {
@@ -23,7 +24,8 @@ Model block_with_joint(double size, bool with_joint) {
     j.props.ks = 2e9;
     j.props.friction_deg = 40;
     j.props.cohesion = 5e6;  // strong enough to hold the in-situ shear traction
-    j.surfaces.push_back({"j", joints::plane_in_box(30, 45, Vec3::Constant(size / 2), Vec3::Zero(), Vec3::Constant(size))});
+    j.surfaces.push_back(
+        {"j", joints::plane_in_box(30, 45, Vec3::Constant(size / 2), Vec3::Zero(), Vec3::Constant(size))});
     joints.push_back(j);
   }
   return build_model(lat, {m}, {b}, joints);
@@ -74,8 +76,10 @@ TEST(InSitu, InteriorCarriesTheInputStressInEquilibrium) {
       const Mat3 diff = stress[i].matrix() - s.stress.matrix();
       worst = std::max(worst, diff.cwiseAbs().maxCoeff());
     }
-    std::printf("joint %d: ratio at start %.2e, after 600 steps %.2e; %d interior particles, worst stress error %.3e Pa\n",
-                joint, ratio0, ratio, counted, worst);
+    std::printf(
+        "joint %d: ratio at start %.2e, after 600 steps %.2e; %d interior particles, worst stress error %.3e "
+        "Pa\n",
+        joint, ratio0, ratio, counted, worst);
     ASSERT_GT(counted, 100);
     EXPECT_LT(worst, 0.01 * 3e6) << "joint " << joint;  // 1 % of the largest input component
     EXPECT_LT(ratio, 1e-3) << "joint " << joint;

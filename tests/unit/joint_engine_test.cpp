@@ -48,7 +48,8 @@ TEST(JointEngine, BlocksOnEitherSideMoveRigidlyWithoutStrain) {
   auto& p = m.particles;
   // A rigid jump across the joint: each block translates, so no particle may see strain (the
   // joint bonds are not part of the continuum clusters).
-  for (std::size_t i = 0; i < p.x0.size(); ++i) p.u[i] = p.x0[i].z() > 2 ? Vec3(1e-3, -2e-3, 5e-3) : Vec3::Zero();
+  for (std::size_t i = 0; i < p.x0.size(); ++i)
+    p.u[i] = p.x0[i].z() > 2 ? Vec3(1e-3, -2e-3, 5e-3) : Vec3::Zero();
   compute_strain(p, m.bonds);
   for (std::size_t i = 0; i < p.x0.size(); ++i) EXPECT_LT(p.strain[i].matrix().norm(), 1e-15) << i;
   std::vector<std::size_t> broken;

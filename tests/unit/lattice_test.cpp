@@ -110,7 +110,8 @@ TEST(ModelBuild, BodyWithoutParticlesIsAnInputError) {
     build_model(lat, {m}, {a, tiny});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("body 'sliver' contains no particles"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("body 'sliver' contains no particles"), std::string::npos)
+        << e.what();
   }
 }
 
@@ -119,8 +120,12 @@ TEST(ModelBuild, HalfSpacesCutTheBox) {
   lat.d = 1.0;
   Material m{"rock", 1e9, 0.2, 2450};
   // Keep z <= x: a wedge holding about half of a 10^3 box.
-  Body b{"wedge", {Vec3::Zero(), Vec3(10, 10, 10), {{Vec3::Zero(), Vec3(-1, 0, 1).normalized()}}}, 0, 0,
-         Vec3::Zero(), Vec3::Zero()};
+  Body b{"wedge",
+         {Vec3::Zero(), Vec3(10, 10, 10), {{Vec3::Zero(), Vec3(-1, 0, 1).normalized()}}},
+         0,
+         0,
+         Vec3::Zero(),
+         Vec3::Zero()};
   const Model model = build_model(lat, {m}, {b});
   for (const auto& x : model.particles.x0) EXPECT_LE(x.z(), x.x() + 1e-9);
   EXPECT_EQ(model.particles.size(), 10 * 55);  // per y layer: sum_{i=1..10} i particles with z <= x

@@ -1,13 +1,15 @@
 // Unit table of the continuum bond law (Eqs. 24-25): loading, breaking, Newton's third law through the
 // kernel, and force = dE/d(deformation) by central finite differences.
-#include <gtest/gtest.h>
-
 #include "dlsm/physics/laws.hpp"
+
+#include <gtest/gtest.h>
 
 namespace dlsm {
 namespace {
 
-ContinuumKinematics make_kin(Vec3 du, Sym3 eps) { return {du, Vec3(1, 0, 0), 2.0, eps}; }
+ContinuumKinematics make_kin(Vec3 du, Sym3 eps) {
+  return {du, Vec3(1, 0, 0), 2.0, eps};
+}
 
 TEST(ElastoBrittle, ElasticTableNormalAndShear) {
   const ElastoBrittle law{10.0, 3.0, kInf, kInf};
@@ -18,11 +20,11 @@ TEST(ElastoBrittle, ElasticTableNormalAndShear) {
   };
   // n = x, l = 2: u^n = du_x x; u^s = (eps n l) minus its x part = 2 (0, eps_xy, eps_xz).
   const Row rows[] = {
-      {{0.1, 0, 0}, {}, {1.0, 0, 0}},                       // stretch: attractive force on i (towards j)
-      {{-0.2, 0, 0}, {}, {-2.0, 0, 0}},                     // compression: repulsive
-      {{0, 0.5, 0}, {}, {0, 0, 0}},                         // transverse du without strain: no shear
-      {{0, 0, 0}, {0, 0, 0, 0, 0, 0.01}, {0, 0.06, 0}},     // shear strain xy
-      {{0, 0, 0}, {0.3, 0, 0, 0, 0.02, 0}, {0, 0, 0.12}},   // eps_xx is normal: only xz shears
+      {{0.1, 0, 0}, {}, {1.0, 0, 0}},                      // stretch: attractive force on i (towards j)
+      {{-0.2, 0, 0}, {}, {-2.0, 0, 0}},                    // compression: repulsive
+      {{0, 0.5, 0}, {}, {0, 0, 0}},                        // transverse du without strain: no shear
+      {{0, 0, 0}, {0, 0, 0, 0, 0, 0.01}, {0, 0.06, 0}},    // shear strain xy
+      {{0, 0, 0}, {0.3, 0, 0, 0, 0.02, 0}, {0, 0, 0.12}},  // eps_xx is normal: only xz shears
   };
   for (const auto& r : rows) {
     const auto res = law.respond(make_kin(r.du, r.eps), kIntact);

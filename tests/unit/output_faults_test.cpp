@@ -17,8 +17,8 @@ TEST(OutputFaults, UncreatableOutputDirectoryIsAClearError) {
   const auto dir = temp_dir("nodir");
   std::ofstream(dir / "file") << "x";  // a regular file where a directory is needed
   const auto out = dir / "file" / "results";
-  const auto r = run_dlsm("run " + testing::example("uniaxial/uniaxial.toml") + " -q --set lattice.particle_size=1.0 --out '" +
-                              out.string() + "'",
+  const auto r = run_dlsm("run " + testing::example("uniaxial/uniaxial.toml") +
+                              " -q --set lattice.particle_size=1.0 --out '" + out.string() + "'",
                           dir / "log");
   EXPECT_EQ(r.exit_code, 4) << r.output;
   EXPECT_NE(r.output.find("cannot create output directory"), std::string::npos) << r.output;
@@ -32,11 +32,12 @@ TEST(OutputFaults, FullDiskStopsWithErrorAndKeepsCompleteFiles) {
   // A file-size limit stands in for a full disk (ulimit -f counts 1 KiB blocks): 560 KiB lets the
   // particle frames (about 494 kB) through but not the bond frames of output.bonds = "all" (660 kB), so
   // the run fails at its first bond frame, after the first particle frame and its .pvd were written.
-  const std::string cmd = "bash -c \"ulimit -f 560; " + std::string(DLSM_BINARY) + " run " +
-                          testing::example("uniaxial/uniaxial.toml") +
-                          " -q --set lattice.particle_size=1.0 --set output.snapshot_every=20 --set output.bonds=all --out '" +
-                          out.string() +
-                          "'\" > '" + (dir / "log").string() + "' 2>&1; echo $? > '" + (dir / "code").string() + "'";
+  const std::string cmd =
+      "bash -c \"ulimit -f 560; " + std::string(DLSM_BINARY) + " run " +
+      testing::example("uniaxial/uniaxial.toml") +
+      " -q --set lattice.particle_size=1.0 --set output.snapshot_every=20 --set output.bonds=all --out '" +
+      out.string() + "'\" > '" + (dir / "log").string() + "' 2>&1; echo $? > '" + (dir / "code").string() +
+      "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string log = read_file(dir / "log");
   EXPECT_EQ(std::stoi(read_file(dir / "code")), 4) << log;

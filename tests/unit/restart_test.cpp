@@ -40,13 +40,16 @@ TEST(Restart, StopHalfwayAndResumeIsBitwiseIdentical) {
     for (int threads : {1, 2}) {
       const std::string t = " -q --threads " + std::to_string(threads) + " ";
       const auto full = temp_dir("full"), part = temp_dir("part");
-      ASSERT_EQ(run_dlsm("run " + p->file + t + "--out '" + full.string() + "' " + p->extra, full / "log").exit_code, 0);
+      ASSERT_EQ(run_dlsm("run " + p->file + t + "--out '" + full.string() + "' " + p->extra, full / "log")
+                    .exit_code,
+                0);
       const auto stop = run_dlsm("run " + p->file + t + "--out '" + part.string() + "' " + p->extra +
                                      " --stop-after " + std::to_string(p->steps / 2),
                                  part / "log");
       ASSERT_EQ(stop.exit_code, 0) << stop.output;
       EXPECT_NE(stop.output.find("Resume with: dlsm run --resume"), std::string::npos) << stop.output;
-      const auto res = run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "'" + t, part / "log2");
+      const auto res =
+          run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "'" + t, part / "log2");
       ASSERT_EQ(res.exit_code, 0) << res.output;
       expect_same_run(full, part);
       if (p == &kJointed) {
@@ -65,13 +68,21 @@ TEST(Restart, StopHalfwayAndResumeIsBitwiseIdentical) {
 TEST(Restart, PeriodicCheckpointsResumeToTheSameEnd) {
   const auto full = temp_dir("pfull"), part = temp_dir("ppart"), again = temp_dir("pagain");
   const std::string args = " -q " + kJointed.extra;
-  ASSERT_EQ(run_dlsm("run " + kJointed.file + args + " --out '" + full.string() + "' --checkpoint-every 150", full / "log").exit_code, 0);
+  ASSERT_EQ(run_dlsm("run " + kJointed.file + args + " --out '" + full.string() + "' --checkpoint-every 150",
+                     full / "log")
+                .exit_code,
+            0);
   // The last checkpoint (step 300) resumes into a copy of the directory and ends identically.
   std::filesystem::copy(full, part, std::filesystem::copy_options::recursive);
-  ASSERT_EQ(run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "' -q", part / "log2").exit_code, 0);
+  ASSERT_EQ(run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "' -q", part / "log2").exit_code,
+            0);
   expect_same_run(full, part);
   // Simulated-time checkpoints: every 0.05 s.
-  ASSERT_EQ(run_dlsm("run " + kJointed.file + args + " --out '" + again.string() + "' --checkpoint-every 0.05s", again / "log").exit_code, 0);
+  ASSERT_EQ(
+      run_dlsm("run " + kJointed.file + args + " --out '" + again.string() + "' --checkpoint-every 0.05s",
+               again / "log")
+          .exit_code,
+      0);
   EXPECT_TRUE(std::filesystem::exists(again / "checkpoint.h5"));
   for (const auto& d : {full, part, again}) std::filesystem::remove_all(d);
 }
@@ -80,9 +91,11 @@ TEST(Restart, SigintCheckpointsAndResumesToTheUninterruptedState) {
   const auto full = temp_dir("sfull"), part = temp_dir("spart");
   // A longer run so that the signal arrives mid-way.
   const std::string args = " -q --set stages.0.steps=20000 ";
-  ASSERT_EQ(run_dlsm("run " + kJointed.file + args + "--out '" + full.string() + "'", full / "log").exit_code, 0);
-  const std::string cmd = std::string(DLSM_BINARY) + " run " + kJointed.file + args + "--out '" + part.string() +
-                          "' > '" + (part / "log").string() + "' 2>&1 & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > '" +
+  ASSERT_EQ(run_dlsm("run " + kJointed.file + args + "--out '" + full.string() + "'", full / "log").exit_code,
+            0);
+  const std::string cmd = std::string(DLSM_BINARY) + " run " + kJointed.file + args + "--out '" +
+                          part.string() + "' > '" + (part / "log").string() +
+                          "' 2>&1 & pid=$!; sleep 0.5; kill -INT $pid; wait $pid; echo $? > '" +
                           (part / "code").string() + "'";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string code = read_file(part / "code");
@@ -100,7 +113,10 @@ TEST(Restart, SigintCheckpointsAndResumesToTheUninterruptedState) {
 
 TEST(Restart, CorruptCheckpointsAreRefused) {
   const auto dir = temp_dir("corrupt");
-  ASSERT_EQ(run_dlsm("run " + kJointed.file + " -q --out '" + dir.string() + "' --stop-after 100", dir / "log").exit_code, 0);
+  ASSERT_EQ(
+      run_dlsm("run " + kJointed.file + " -q --out '" + dir.string() + "' --stop-after 100", dir / "log")
+          .exit_code,
+      0);
   const auto good = read_file(dir / "checkpoint.h5");
   ASSERT_GT(good.size(), 1000u);
   struct Damage {
@@ -119,10 +135,12 @@ TEST(Restart, CorruptCheckpointsAreRefused) {
   for (const auto& d : damages) {
     const auto bad = dir / "bad.h5";
     std::ofstream(bad, std::ios::binary | std::ios::trunc) << d.bytes;
-    const auto r = run_dlsm("run --resume '" + bad.string() + "' -q --out '" + (dir / "out").string() + "'", dir / "log2");
+    const auto r = run_dlsm("run --resume '" + bad.string() + "' -q --out '" + (dir / "out").string() + "'",
+                            dir / "log2");
     EXPECT_EQ(r.exit_code, 2) << d.name << ": " << r.output;
     EXPECT_NE(r.output.find("bad.h5"), std::string::npos) << r.output;
-    const bool clear = r.output.find("corrupt") != std::string::npos || r.output.find("truncated") != std::string::npos;
+    const bool clear =
+        r.output.find("corrupt") != std::string::npos || r.output.find("truncated") != std::string::npos;
     EXPECT_TRUE(clear) << d.name << ": " << r.output;
   }
   const auto missing = run_dlsm("run --resume '" + (dir / "nope.h5").string() + "' -q", dir / "log3");

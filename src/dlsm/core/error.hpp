@@ -18,8 +18,8 @@ class RuntimeError : public std::runtime_error {
 };
 
 // Always-on invariant check (not compiled out in release builds).
-#define DLSM_CHECK(cond, msg)                                                              \
-  do {                                                                                     \
+#define DLSM_CHECK(cond, msg)                                                                \
+  do {                                                                                       \
     if (!(cond)) throw ::dlsm::RuntimeError(std::string("internal check failed: ") + (msg)); \
   } while (0)
 

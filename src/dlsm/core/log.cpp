@@ -19,8 +19,12 @@ void set_sink(Sink sink) {
   std::lock_guard lock(g_mutex);
   g_sink = std::move(sink);
 }
-void set_level(Level lvl) { g_level = lvl; }
-Level level() { return g_level; }
+void set_level(Level lvl) {
+  g_level = lvl;
+}
+Level level() {
+  return g_level;
+}
 
 void write(Level lvl, std::string_view message) {
   if (lvl < g_level) return;

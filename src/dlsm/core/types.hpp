@@ -10,8 +10,8 @@ namespace dlsm {
 
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
-using Index = std::int32_t;       // local particle / bond index (owned + ghost)
-using GlobalId = std::int64_t;    // stable id across runs and ranks
+using Index = std::int32_t;     // local particle / bond index (owned + ghost)
+using GlobalId = std::int64_t;  // stable id across runs and ranks
 
 // Forces inlining of the small functions of the bond loops (GCC at -O2 does not always inline them).
 #define DLSM_INLINE inline __attribute__((always_inline))
@@ -23,7 +23,11 @@ struct Sym3 {
   double xx = 0, yy = 0, zz = 0, yz = 0, xz = 0, xy = 0;
 
   static Sym3 from(const Mat3& m) {
-    return {m(0, 0), m(1, 1), m(2, 2), 0.5 * (m(1, 2) + m(2, 1)), 0.5 * (m(0, 2) + m(2, 0)),
+    return {m(0, 0),
+            m(1, 1),
+            m(2, 2),
+            0.5 * (m(1, 2) + m(2, 1)),
+            0.5 * (m(0, 2) + m(2, 0)),
             0.5 * (m(0, 1) + m(1, 0))};
   }
   Mat3 matrix() const {

@@ -66,9 +66,9 @@ Prestress prestress_of(const Model& m) {
   return {flat_sym(m.particles.prestrain), flat3(m.joint_mc.du0), flat3(m.joint_urd.du0)};
 }
 
-std::uint64_t digest_arrays(const std::vector<double>& u, const std::vector<double>& v, const std::vector<double>& minv,
-                            const std::vector<std::uint8_t>& bonds, const JointArrays& mc, const JointArrays& urd,
-                            const Prestress& pre) {
+std::uint64_t digest_arrays(const std::vector<double>& u, const std::vector<double>& v,
+                            const std::vector<double>& minv, const std::vector<std::uint8_t>& bonds,
+                            const JointArrays& mc, const JointArrays& urd, const Prestress& pre) {
   Digest d;
   d.add(u);
   d.add(v);
@@ -124,7 +124,8 @@ hid_t h5type<int>() {
 
 class Writer {
  public:
-  explicit Writer(const std::string& path) : path_(path), file_(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose) {
+  explicit Writer(const std::string& path)
+      : path_(path), file_(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose) {
     if (file_.id < 0) throw RuntimeError(fmt::format("cannot create checkpoint '{}'", path_));
   }
   template <class T>
@@ -133,7 +134,8 @@ class Writer {
     H5Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
     H5Id ds(H5Dcreate2(file_, name, h5type<T>(), space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
     if (ds.id < 0 || (n > 0 && H5Dwrite(ds, h5type<T>(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
-      throw RuntimeError(fmt::format("cannot write dataset '{}' of checkpoint '{}' (disk full?)", name, path_));
+      throw RuntimeError(
+          fmt::format("cannot write dataset '{}' of checkpoint '{}' (disk full?)", name, path_));
   }
   template <class T>
   void attribute(const char* name, T value) {
@@ -147,7 +149,8 @@ class Writer {
     dataset(name, bytes);
   }
   void close() {
-    if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0) throw RuntimeError(fmt::format("cannot flush checkpoint '{}'", path_));
+    if (H5Fflush(file_, H5F_SCOPE_GLOBAL) < 0)
+      throw RuntimeError(fmt::format("cannot flush checkpoint '{}'", path_));
   }
 
  private:
@@ -163,9 +166,11 @@ class Reader {
     if (!std::filesystem::is_regular_file(path, ec))
       throw InputError(fmt::format("checkpoint '{}' does not exist or is not a regular file", path));
     if (H5Fis_hdf5(path.c_str()) <= 0)
-      throw InputError(fmt::format("checkpoint '{}' is not a readable HDF5 file (truncated or corrupt?)", path));
+      throw InputError(
+          fmt::format("checkpoint '{}' is not a readable HDF5 file (truncated or corrupt?)", path));
     const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0) throw InputError(fmt::format("checkpoint '{}' cannot be opened (truncated or corrupt?)", path));
+    if (f < 0)
+      throw InputError(fmt::format("checkpoint '{}' cannot be opened (truncated or corrupt?)", path));
     return f;
   }
   template <class T>
@@ -190,7 +195,8 @@ class Reader {
     if (H5Aexists(file_, name) <= 0) corrupt(fmt::format("attribute '{}' is missing", name));
     H5Id a(H5Aopen(file_, name, H5P_DEFAULT), H5Aclose);
     T value{};
-    if (a.id < 0 || H5Aread(a, h5type<T>(), &value) < 0) corrupt(fmt::format("attribute '{}' cannot be read", name));
+    if (a.id < 0 || H5Aread(a, h5type<T>(), &value) < 0)
+      corrupt(fmt::format("attribute '{}' cannot be read", name));
     return value;
   }
   std::string text(const char* name) {
@@ -206,7 +212,9 @@ class Reader {
   H5Id file_;
 };
 
-void quiet_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+void quiet_hdf5() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
 
 void write_series(Writer& w, const char* prefix, const std::vector<SeriesEntry>& s) {
   std::vector<double> times;
@@ -236,8 +244,8 @@ std::vector<SeriesEntry> read_series(Reader& r, const char* prefix) {
 }  // namespace
 
 std::uint64_t state_digest(const Model& m) {
-  return digest_arrays(flat3(m.particles.u), flat3(m.particles.v), flat_sym(m.particles.moment_inv), m.bonds.state,
-                       flatten(m.joint_mc), flatten(m.joint_urd), prestress_of(m));
+  return digest_arrays(flat3(m.particles.u), flat3(m.particles.v), flat_sym(m.particles.moment_inv),
+                       m.bonds.state, flatten(m.joint_mc), flatten(m.joint_urd), prestress_of(m));
 }
 
 void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& h, const Model& m) {
@@ -284,7 +292,8 @@ void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader&
   std::filesystem::rename(tmp, file, ec);
   if (ec) {
     std::filesystem::remove(tmp, ec);
-    throw RuntimeError(fmt::format("cannot rename checkpoint '{}' to '{}': {}", tmp, file.string(), ec.message()));
+    throw RuntimeError(
+        fmt::format("cannot rename checkpoint '{}' to '{}': {}", tmp, file.string(), ec.message()));
   }
 }
 
@@ -307,7 +316,8 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& file) {
   h.clock.last_ratio = r.attribute<double>("last_ratio");
   h.particle_frames = read_series(r, "particle_frames");
   h.bond_frames = read_series(r, "bond_frames");
-  if (h.clock.stage_index < 0 || h.clock.stage_step < 0 || h.clock.steps < 0) r.corrupt("negative step counters");
+  if (h.clock.stage_index < 0 || h.clock.stage_step < 0 || h.clock.steps < 0)
+    r.corrupt("negative step counters");
   return h;
 }
 

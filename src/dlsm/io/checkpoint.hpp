@@ -22,8 +22,8 @@ struct SeriesEntry {
 // Scalars of a run at a step boundary.
 struct RunClock {
   int stage_index = 0;
-  long long stage_step = 0;   // steps done in the current stage
-  long long steps = 0;        // steps done in the run
+  long long stage_step = 0;  // steps done in the current stage
+  long long steps = 0;       // steps done in the run
   double time = 0;
   double stage_time = 0;
   std::uint64_t broken_continuum = 0;

@@ -31,8 +31,7 @@ std::string render(const toml::node& node) {
     std::string t = fmt::format("{}", f->get());
     if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
     os << t;
-  }
-  else if (node.is_table())
+  } else if (node.is_table())
     os << "{table}";
   else if (auto a = node.as_array())
     os << *a;
@@ -72,7 +71,8 @@ std::string nearest(std::string_view key, const std::set<std::string>& candidate
   return best;
 }
 
-TableReader::TableReader(const toml::table& table, std::string path) : table_(table), path_(std::move(path)) {}
+TableReader::TableReader(const toml::table& table, std::string path)
+    : table_(table), path_(std::move(path)) {}
 
 std::string TableReader::key_path(std::string_view key) const {
   return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
@@ -83,11 +83,14 @@ const toml::node* TableReader::node(std::string_view key) {
   return table_.get(key);
 }
 
-bool TableReader::has(std::string_view key) { return node(key) != nullptr; }
+bool TableReader::has(std::string_view key) {
+  return node(key) != nullptr;
+}
 
 void TableReader::fail(std::string_view key, std::string_view expected) const {
   const toml::node* n = table_.get(key);
-  throw InputError(fmt::format("{} = {}: expected {}", key_path(key), n ? render(*n) : "<missing>", expected));
+  throw InputError(
+      fmt::format("{} = {}: expected {}", key_path(key), n ? render(*n) : "<missing>", expected));
 }
 
 void TableReader::fail_missing(std::string_view key, std::string_view what) const {
@@ -95,8 +98,9 @@ void TableReader::fail_missing(std::string_view key, std::string_view what) cons
   for (const auto& [k, v] : table_) {
     const std::string other(k.str());
     if (!known_.count(other) && edit_distance(other, key) <= (key.size() >= 5 ? 2u : 1u))
-      throw InputError(fmt::format("unknown key '{}', did you mean '{}'? (the required key '{}' is missing: {})",
-                                   key_path(other), key, key_path(key), what));
+      throw InputError(
+          fmt::format("unknown key '{}', did you mean '{}'? (the required key '{}' is missing: {})",
+                      key_path(other), key, key_path(key), what));
   }
   throw InputError(fmt::format("missing key '{}' (expected {})", key_path(key), what));
 }
@@ -109,7 +113,8 @@ std::optional<double> as_number(const toml::node& n) {
 }
 }  // namespace
 
-std::optional<double> TableReader::optional_number(std::string_view key, const Check& check, std::string_view what) {
+std::optional<double> TableReader::optional_number(std::string_view key, const Check& check,
+                                                   std::string_view what) {
   const toml::node* n = node(key);
   if (!n) return std::nullopt;
   auto v = as_number(*n);
@@ -124,11 +129,13 @@ double TableReader::number(std::string_view key, const Check& check, std::string
   return *v;
 }
 
-double TableReader::number_or(std::string_view key, double fallback, const Check& check, std::string_view what) {
+double TableReader::number_or(std::string_view key, double fallback, const Check& check,
+                              std::string_view what) {
   return optional_number(key, check, what).value_or(fallback);
 }
 
-std::optional<long long> TableReader::optional_integer(std::string_view key, const Check& check, std::string_view what) {
+std::optional<long long> TableReader::optional_integer(std::string_view key, const Check& check,
+                                                       std::string_view what) {
   const toml::node* n = node(key);
   if (!n) return std::nullopt;
   std::optional<long long> v;
@@ -140,7 +147,8 @@ std::optional<long long> TableReader::optional_integer(std::string_view key, con
   return v;
 }
 
-long long TableReader::integer_or(std::string_view key, long long fallback, const Check& check, std::string_view what) {
+long long TableReader::integer_or(std::string_view key, long long fallback, const Check& check,
+                                  std::string_view what) {
   return optional_integer(key, check, what).value_or(fallback);
 }
 

@@ -26,7 +26,7 @@ Check non_negative();
 Check in_range(double lo, double hi, bool lo_open, bool hi_open);
 Check integer_at_least(long long lo);
 
-std::string render(const toml::node& node);                  // value as written in TOML
+std::string render(const toml::node& node);  // value as written in TOML
 std::size_t edit_distance(std::string_view a, std::string_view b);
 std::string nearest(std::string_view key, const std::set<std::string>& candidates);
 
@@ -47,7 +47,8 @@ class TableReader {
   std::string string(std::string_view key, std::string_view what);
   std::string string_or(std::string_view key, std::string fallback, std::string_view what);
   // A string that must be one of `choices`.
-  std::string choice(std::string_view key, const std::vector<std::string>& choices, std::optional<std::string> fallback);
+  std::string choice(std::string_view key, const std::vector<std::string>& choices,
+                     std::optional<std::string> fallback);
   Vec3 vec3(std::string_view key, std::string_view what);
   std::optional<Vec3> optional_vec3(std::string_view key, std::string_view what);
   std::vector<double> numbers(std::string_view key, std::string_view what);

@@ -21,9 +21,9 @@ struct BondGeometry {
 
 struct ContinuumBonds {
   std::vector<Index> i, j;
-  std::vector<std::uint16_t> dir;     // index into directions
-  std::vector<std::uint8_t> law;      // index into the law table (material pair)
-  std::vector<std::uint8_t> state;    // BondState
+  std::vector<std::uint16_t> dir;   // index into directions
+  std::vector<std::uint8_t> law;    // index into the law table (material pair)
+  std::vector<std::uint8_t> state;  // BondState
   std::vector<BondGeometry> directions;
   std::vector<std::size_t> color_begin;  // colour c spans [color_begin[c], color_begin[c+1])
 

@@ -29,11 +29,11 @@ struct Joint {
 
 struct JointBonds {
   std::vector<Index> i, j;
-  std::vector<std::uint16_t> joint;     // index into Model::joints
-  std::vector<std::uint16_t> law;       // index into the law table of this group
-  std::vector<std::int32_t> triangle;   // triangle (within its surface) that cut the bond
-  std::vector<Vec3> normal;             // n^D, from i to j
-  std::vector<double> area;             // A^D
+  std::vector<std::uint16_t> joint;    // index into Model::joints
+  std::vector<std::uint16_t> law;      // index into the law table of this group
+  std::vector<std::int32_t> triangle;  // triangle (within its surface) that cut the bond
+  std::vector<Vec3> normal;            // n^D, from i to j
+  std::vector<double> area;            // A^D
   std::vector<JointState> state;
   // In-situ pre-deformation (empty unless a stage set an initial stress): added to u_j - u_i so that the
   // joint carries the initial traction at zero displacement.

@@ -14,9 +14,9 @@ namespace dlsm {
 
 struct Material {
   std::string name;
-  double E = 0;        // Young's modulus, Pa
-  double nu = 0;       // Poisson's ratio
-  double density = 0;  // kg/m^3
+  double E = 0;           // Young's modulus, Pa
+  double nu = 0;          // Poisson's ratio
+  double density = 0;     // kg/m^3
   double un_star = kInf;  // normal (tensile) deformation at break, m
   double us_star = kInf;  // shear deformation at break, m
 };
@@ -25,8 +25,8 @@ struct Body {
   std::string name;
   BodyShape shape;
   int material = 0;
-  Index count = 0;      // particles generated in this body
-  Vec3 lo, hi;          // bounding box of its particle centres
+  Index count = 0;  // particles generated in this body
+  Vec3 lo, hi;      // bounding box of its particle centres
 };
 
 struct Model {
@@ -36,14 +36,14 @@ struct Model {
   std::vector<Body> bodies;
   Particles particles;
   ContinuumBonds bonds;
-  std::vector<ElastoBrittle> laws;            // one per material pair present in the bonds
+  std::vector<ElastoBrittle> laws;             // one per material pair present in the bonds
   std::vector<std::pair<int, int>> law_pairs;  // (material a <= material b) of each law
   Vec3 lo, hi;                                 // bounding box of all particle centres
   Vec3 box_lo, box_hi;                         // bounding box of the bodies' shapes
 
   std::vector<Joint> joints;
-  JointBonds joint_mc;   // joint bonds with the Mohr-Coulomb law (Eqs. 29-32)
-  JointBonds joint_urd;  // joint bonds with the URD law (Eqs. 33-43)
+  JointBonds joint_mc;                    // joint bonds with the Mohr-Coulomb law (Eqs. 29-32)
+  JointBonds joint_urd;                   // joint bonds with the URD law (Eqs. 33-43)
   std::vector<MohrCoulombJoint> mc_laws;  // one per joint, indexed by JointBonds::law
   std::vector<URDJoint> urd_laws;
 

@@ -12,11 +12,11 @@ namespace dlsm {
 enum FixMask : std::uint8_t { kFixX = 1, kFixY = 2, kFixZ = 4 };
 
 struct Particles {
-  std::vector<GlobalId> gid;        // stable global id
-  std::vector<Vec3> x0;             // reference position
-  std::vector<Vec3> u;              // displacement
-  std::vector<Vec3> v;              // velocity (at t - dt/2 between steps)
-  std::vector<Vec3> f;              // internal + external force of the current step
+  std::vector<GlobalId> gid;  // stable global id
+  std::vector<Vec3> x0;       // reference position
+  std::vector<Vec3> u;        // displacement
+  std::vector<Vec3> v;        // velocity (at t - dt/2 between steps)
+  std::vector<Vec3> f;        // internal + external force of the current step
   std::vector<double> mass;
   std::vector<double> volume;       // volume the particle represents (for stress)
   std::vector<std::uint16_t> body;  // index of the body it was generated in

@@ -25,7 +25,8 @@ void apply_initial_stress(Model& m, const InitialStress& s) {
     g->du0.assign(g->size(), Vec3::Zero());
     for (std::size_t e = 0; e < g->size(); ++e) {
       const auto& jp = m.joints[g->joint[e]].props;
-      const double z = 0.5 * (p.x0[static_cast<std::size_t>(g->i[e])].z() + p.x0[static_cast<std::size_t>(g->j[e])].z());
+      const double z =
+          0.5 * (p.x0[static_cast<std::size_t>(g->i[e])].z() + p.x0[static_cast<std::size_t>(g->j[e])].z());
       const Vec3& nd = g->normal[e];
       const Vec3 t = s.at(z) * nd;
       const double snn = t.dot(nd);

@@ -9,7 +9,7 @@ namespace dlsm {
 // sigma(z) = stress + (z - reference_z) * gradient, tension positive.
 struct InitialStress {
   Sym3 stress;
-  Sym3 gradient;        // per metre of z
+  Sym3 gradient;  // per metre of z
   double reference_z = 0;
   Sym3 at(double z) const;
 };

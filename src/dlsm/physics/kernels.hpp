@@ -100,7 +100,8 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
 }
 
 DLSM_INLINE JointKinematics joint_kinematics(const Particles& p, const JointBonds& g, std::size_t e) {
-  JointKinematics k{p.u[static_cast<std::size_t>(g.j[e])] - p.u[static_cast<std::size_t>(g.i[e])], g.normal[e], g.area[e]};
+  JointKinematics k{p.u[static_cast<std::size_t>(g.j[e])] - p.u[static_cast<std::size_t>(g.i[e])],
+                    g.normal[e], g.area[e]};
   if (!g.du0.empty()) k.du += g.du0[e];
   return k;
 }
@@ -113,8 +114,8 @@ struct JointEvent {
 // Adds the joint bond forces (Eqs. 9-11 with the joint law) to p.f and updates their history. Bonds that
 // break are appended to events in increasing bond order.
 template <JointLaw Law>
-void add_joint_forces(Particles& p, JointBonds& g, const std::vector<Law>& laws, std::vector<JointEvent>& events,
-                      std::vector<double>* magnitude) {
+void add_joint_forces(Particles& p, JointBonds& g, const std::vector<Law>& laws,
+                      std::vector<JointEvent>& events, std::vector<double>* magnitude) {
   if (g.size() == 0) return;
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(nthreads));
@@ -151,12 +152,14 @@ void add_joint_forces(Particles& p, JointBonds& g, const std::vector<Law>& laws,
 // Elastic energy stored in the joint bonds.
 template <JointLaw Law>
 double joint_energy(const Particles& p, const JointBonds& g, const std::vector<Law>& laws) {
-  return deterministic_sum(g.size(), [&](std::size_t e) { return laws[g.law[e]].energy(joint_kinematics(p, g, e), g.state[e]); });
+  return deterministic_sum(
+      g.size(), [&](std::size_t e) { return laws[g.law[e]].energy(joint_kinematics(p, g, e), g.state[e]); });
 }
 
 // Adds the joint bonds' share of the virial stress (see particle_stress) to acc (unscaled by volume).
 template <JointLaw Law>
-void add_joint_virial(const Particles& p, const JointBonds& g, const std::vector<Law>& laws, std::vector<Mat3>& acc) {
+void add_joint_virial(const Particles& p, const JointBonds& g, const std::vector<Law>& laws,
+                      std::vector<Mat3>& acc) {
   for_each_bond_by_color(g, [&](std::size_t e) {
     const auto i = static_cast<std::size_t>(g.i[e]);
     const auto j = static_cast<std::size_t>(g.j[e]);

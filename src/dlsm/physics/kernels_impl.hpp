@@ -7,11 +7,13 @@ namespace dlsm {
 
 template <ContinuumLaw Law>
 double bond_energy(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws) {
-  return deterministic_sum(b.size(), [&](std::size_t e) { return laws[b.law[e]].energy(kinematics(p, b, e), b.state[e]); });
+  return deterministic_sum(
+      b.size(), [&](std::size_t e) { return laws[b.law[e]].energy(kinematics(p, b, e), b.state[e]); });
 }
 
 template <ContinuumLaw Law>
-std::vector<Mat3> continuum_virial(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws) {
+std::vector<Mat3> continuum_virial(const Particles& p, const ContinuumBonds& b,
+                                   const std::vector<Law>& laws) {
   std::vector<Mat3> acc(p.x0.size(), Mat3::Zero());
   for_each_bond_by_color(b, [&](std::size_t e) {
     const auto i = static_cast<std::size_t>(b.i[e]);

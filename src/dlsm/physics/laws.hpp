@@ -20,12 +20,14 @@ struct ContinuumKinematics {
 };
 
 struct BondResponse {
-  Vec3 force;           // force on particle i from j (Eq. 6); particle j receives -force
-  std::uint8_t state;   // BondState after this evaluation
+  Vec3 force;          // force on particle i from j (Eq. 6); particle j receives -force
+  std::uint8_t state;  // BondState after this evaluation
 };
 
 // Normal deformation vector u^n (Eq. 4).
-DLSM_INLINE Vec3 normal_deformation(const ContinuumKinematics& k) { return k.du.dot(k.n) * k.n; }
+DLSM_INLINE Vec3 normal_deformation(const ContinuumKinematics& k) {
+  return k.du.dot(k.n) * k.n;
+}
 
 // Multi-body shear deformation u^s (Eq. 5): [eps] n l minus its normal part. Rigid rotation has no strain.
 DLSM_INLINE Vec3 shear_deformation(const ContinuumKinematics& k) {

@@ -16,6 +16,8 @@ inline SpringStiffness spring_stiffness(double E, double nu, double alpha) {
 }
 
 // Two halves of a bond joining different materials act in series.
-inline double series(double a, double b) { return (a + b) == 0.0 ? 0.0 : 2.0 * a * b / (a + b); }
+inline double series(double a, double b) {
+  return (a + b) == 0.0 ? 0.0 : 2.0 * a * b / (a + b);
+}
 
 }  // namespace dlsm

@@ -5,13 +5,13 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
-#include <cstring>
-#include <sstream>
 #include "dlsm/io/vtk.hpp"
 #include "dlsm/physics/kernels.hpp"
 #include "dlsm/physics/stiffness.hpp"
@@ -92,7 +92,8 @@ Conditions make_conditions(const Model& m, const StageState& s) {
   c.gravity = s.gravity;
   c.gravity_scale = s.gravity_scale;
   c.damping = s.damping;
-  for (const auto& f : s.fixes) c.constraints.push_back({io::select(m, f.selection), f.mask, f.velocity, f.scale});
+  for (const auto& f : s.fixes)
+    c.constraints.push_back({io::select(m, f.selection), f.mask, f.velocity, f.scale});
   for (const auto& pr : s.pressures) {
     PointLoads loads;
     loads.particles = io::select(m, pr.selection);
@@ -121,8 +122,10 @@ void apply_joint_changes(Model& m, const StageSpec& st) {
     if (ch.tensile_strength) p.tensile_strength = *ch.tensile_strength;
     if (ch.dilation) p.dilation_deg = *ch.dilation;
     if (ch.dilation_limit) p.dilation_limit = *ch.dilation_limit;
-    log::info("stage '{}': joint '{}' now kn = {}, ks = {}, friction = {} deg, cohesion = {}, tensile strength = {}",
-              st.name, jt.name, p.kn, p.ks, p.friction_deg, p.cohesion, p.tensile_strength);
+    log::info(
+        "stage '{}': joint '{}' now kn = {}, ks = {}, friction = {} deg, cohesion = {}, tensile strength = "
+        "{}",
+        st.name, jt.name, p.kn, p.ks, p.friction_deg, p.cohesion, p.tensile_strength);
   }
   m.update_joint_laws();
 }
@@ -153,7 +156,9 @@ void write_atomically(const fs::path& file, const std::string& text) {
   }
   std::error_code ec;
   fs::rename(tmp, file, ec);
-  if (ec) throw RuntimeError(fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), file.string(), ec.message()));
+  if (ec)
+    throw RuntimeError(
+        fmt::format("cannot rename '{}' to '{}': {}", tmp.string(), file.string(), ec.message()));
 }
 
 toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double dt_stable) {
@@ -168,21 +173,24 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
   toml::table mats;
   for (const auto& mat : m.materials) {
     const auto k = spring_stiffness(mat.E, mat.nu, m.constants.alpha);
-    mats.insert(mat.name, toml::table{{"kn", k.kn}, {"ks", k.ks}, {"particle_mass", mat.density * m.constants.volume}});
+    mats.insert(mat.name,
+                toml::table{{"kn", k.kn}, {"ks", k.ks}, {"particle_mass", mat.density * m.constants.volume}});
   }
   d.insert("materials", std::move(mats));
   toml::table bodies;
-  for (const auto& b : m.bodies) bodies.insert(b.name, toml::table{{"particles", static_cast<int64_t>(b.count)}});
+  for (const auto& b : m.bodies)
+    bodies.insert(b.name, toml::table{{"particles", static_cast<int64_t>(b.count)}});
   d.insert("bodies", std::move(bodies));
   if (!m.joints.empty()) {
     d.insert("joint_bonds", static_cast<int64_t>(m.joint_mc.size() + m.joint_urd.size()));
     toml::table jts;
     for (const auto& jt : m.joints)
-      jts.insert(jt.name, toml::table{{"triangles", static_cast<int64_t>(jt.triangles)},
-                                      {"bonds_cut", static_cast<int64_t>(jt.bonds_cut)},
-                                      {"represented_area", jt.represented_area},
-                                      {"area_in_model", jt.area_in_model},
-                                      {"triangles_without_bonds", static_cast<int64_t>(jt.triangles_without_bonds)}});
+      jts.insert(jt.name,
+                 toml::table{{"triangles", static_cast<int64_t>(jt.triangles)},
+                             {"bonds_cut", static_cast<int64_t>(jt.bonds_cut)},
+                             {"represented_area", jt.represented_area},
+                             {"area_in_model", jt.area_in_model},
+                             {"triangles_without_bonds", static_cast<int64_t>(jt.triangles_without_bonds)}});
     d.insert("joints", std::move(jts));
   }
   return d;
@@ -206,8 +214,9 @@ class Outputs {
   Outputs(const fs::path& dir, const CaseSpec& c, const Model& m, std::vector<Monitor> monitors,
           const io::CheckpointHeader* resume)
       : dir_(dir), case_(c), monitors_(std::move(monitors)), pvd_(dir / "particles.pvd") {
-    std::string header = "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
-                         "sliding_joint";
+    std::string header =
+        "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
+        "sliding_joint";
     for (const auto& mon : monitors_)
       for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz"}) header += "," + mon.name + "." + f;
     open_csv(history_, dir / "history.csv", header, resume);
@@ -231,7 +240,8 @@ class Outputs {
       std::string line;
       std::getline(in, line);
       if (in && line != header)
-        throw InputError(fmt::format("cannot resume into '{}': its columns differ from this case's", file.string()));
+        throw InputError(
+            fmt::format("cannot resume into '{}': its columns differ from this case's", file.string()));
       while (std::getline(in, line))
         if (std::strtoll(line.c_str(), nullptr, 10) <= resume->clock.steps) kept += line + "\n";
     }
@@ -271,7 +281,8 @@ class Outputs {
                             mt.broken_joint_bonds, mt.sliding_joint_bonds);
     for (const auto& mon : monitors_) {
       const auto [u, v] = monitor_values(p, mon);
-      history_ << fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", u.x(), u.y(), u.z(), v.x(), v.y(), v.z());
+      history_ << fmt::format(",{:.10g},{:.10g},{:.10g},{:.10g},{:.10g},{:.10g}", u.x(), u.y(), u.z(), v.x(),
+                              v.y(), v.z());
     }
     history_ << '\n';
   }
@@ -290,7 +301,8 @@ class Outputs {
         j = g.j[b.bond];
         kind = "joint";
       }
-      const Vec3 x = 0.5 * (m.particles.x0[static_cast<std::size_t>(i)] + m.particles.x0[static_cast<std::size_t>(j)]);
+      const Vec3 x =
+          0.5 * (m.particles.x0[static_cast<std::size_t>(i)] + m.particles.x0[static_cast<std::size_t>(j)]);
       broken_ << fmt::format("{},{:.10g},{:.6g},{:.6g},{:.6g},{},{}\n", b.step, b.time, x.x(), x.y(), x.z(),
                              b.tension ? "tension" : "shear", kind);
     }
@@ -299,7 +311,8 @@ class Outputs {
   void flush() {
     history_.flush();
     broken_.flush();
-    if (!history_ || !broken_) throw RuntimeError(fmt::format("cannot write histories in '{}' (disk full?)", dir_.string()));
+    if (!history_ || !broken_)
+      throw RuntimeError(fmt::format("cannot write histories in '{}' (disk full?)", dir_.string()));
   }
 
   void snapshot(Solver& s) {
@@ -311,11 +324,11 @@ class Outputs {
     for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = p.x0[i] + p.u[i];
     std::vector<std::int32_t> body(p.body.begin(), p.body.end());
     const std::string name = fmt::format("particles_{:06d}.vtu", frame_++);
-    io::write_points_vtu(dir_ / "vtk" / name, pos,
-                         {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
-                          io::tensor_array("stress", stress),
-                          io::tensor_array("strain", total_strain(p)), io::int32_array("body", body),
-                          io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
+    io::write_points_vtu(
+        dir_ / "vtk" / name, pos,
+        {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
+         io::tensor_array("stress", stress), io::tensor_array("strain", total_strain(p)),
+         io::int32_array("body", body), io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
     pvd_.add(s.time(), "vtk/" + name);
     if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame_ - 1);
   }
@@ -330,7 +343,8 @@ class Outputs {
     std::vector<std::uint8_t> kind, state;
     std::vector<double> fn, fs;
     std::vector<std::int32_t> joint;
-    auto add = [&](Index i, Index j, std::uint8_t k, std::uint8_t st, const Vec3& f, const Vec3& n, std::int32_t jt) {
+    auto add = [&](Index i, Index j, std::uint8_t k, std::uint8_t st, const Vec3& f, const Vec3& n,
+                   std::int32_t jt) {
       lines.push_back({i, j});
       kind.push_back(k);
       state.push_back(st);
@@ -358,10 +372,10 @@ class Outputs {
     add_joints(m.joint_mc, m.mc_laws);
     add_joints(m.joint_urd, m.urd_laws);
     const std::string name = fmt::format("bonds_{:06d}.vtu", frame);
-    io::write_lines_vtu(dir_ / "vtk" / name, pos, lines, {},
-                        {io::uint8_array("kind", kind), io::uint8_array("state", state),
-                         io::scalar_array("normal_force", fn), io::scalar_array("shear_force", fs),
-                         io::int32_array("joint", joint)});
+    io::write_lines_vtu(
+        dir_ / "vtk" / name, pos, lines, {},
+        {io::uint8_array("kind", kind), io::uint8_array("state", state), io::scalar_array("normal_force", fn),
+         io::scalar_array("shear_force", fs), io::int32_array("joint", joint)});
     bonds_pvd_.add(s.time(), "vtk/" + name);
   }
 
@@ -377,7 +391,9 @@ class Outputs {
   int frame_ = 0;
 };
 
-std::string format_reason(const char* r) { return r; }
+std::string format_reason(const char* r) {
+  return r;
+}
 
 }  // namespace
 
@@ -387,7 +403,8 @@ io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<s
   try {
     original = toml::parse(header.case_text);
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("checkpoint '{}' holds an unreadable case: {}", checkpoint_name, e.description()));
+    throw InputError(
+        fmt::format("checkpoint '{}' holds an unreadable case: {}", checkpoint_name, e.description()));
   }
   toml::table input = original;
   for (const auto& o : overrides) io::apply_override(input, o);
@@ -398,18 +415,21 @@ io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<s
   };
   for (const char* key : {"lattice", "materials", "bodies", "joints", "solver"})
     if (text(original.get(key)) != text(input.get(key)))
-      throw InputError(fmt::format("--set changes '{}', which defines the model saved in checkpoint '{}'; a resumed run "
-                                   "can change only stages from the resumed one on and outputs",
-                                   key, checkpoint_name));
+      throw InputError(
+          fmt::format("--set changes '{}', which defines the model saved in checkpoint '{}'; a resumed run "
+                      "can change only stages from the resumed one on and outputs",
+                      key, checkpoint_name));
   const auto* so = original["stages"].as_array();
   const auto* si = input["stages"].as_array();
   if (!so || !si || so->size() != si->size())
     throw InputError(fmt::format("--set changes the number of stages of checkpoint '{}'", checkpoint_name));
-  const std::size_t started = static_cast<std::size_t>(header.clock.stage_index) + (header.clock.stage_step > 0 ? 1 : 0);
+  const std::size_t started =
+      static_cast<std::size_t>(header.clock.stage_index) + (header.clock.stage_step > 0 ? 1 : 0);
   for (std::size_t k = 0; k < std::min(started, so->size()); ++k)
     if (text(so->get(k)) != text(si->get(k)))
-      throw InputError(fmt::format("--set changes stage {} ('stages[{}]'), which checkpoint '{}' has already {}", k + 1, k,
-                                   checkpoint_name, k + 1 == started && header.clock.stage_step > 0 ? "started" : "run"));
+      throw InputError(
+          fmt::format("--set changes stage {} ('stages[{}]'), which checkpoint '{}' has already {}", k + 1, k,
+                      checkpoint_name, k + 1 == started && header.clock.stage_step > 0 ? "started" : "run"));
   return io::parse_case(std::move(input), header.base_dir);
 }
 
@@ -440,11 +460,12 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   double dt = dt_stable;
   if (c.time_step) {
     if (*c.time_step > dt_stable / c.safety_factor)
-      log::warn("solver.time_step = {} exceeds the stable estimate {}; the run may become unstable", *c.time_step,
-                dt_stable / c.safety_factor);
+      log::warn("solver.time_step = {} exceeds the stable estimate {}; the run may become unstable",
+                *c.time_step, dt_stable / c.safety_factor);
     dt = *c.time_step;
   }
-  if (!(dt > 0) || !std::isfinite(dt)) throw InputError("the model has no bonds: no stable time step can be computed");
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InputError("the model has no bonds: no stable time step can be computed");
 
   // Resolve every selection before anything is written, so bad input stops the run cleanly.
   validate_selections(model, c);
@@ -452,8 +473,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   if (resume) {
     io::read_checkpoint_state(*opt.resume, model);
     if (resume->clock.stage_index >= static_cast<int>(c.stages.size()))
-      throw InputError(fmt::format("checkpoint '{}' is at stage {}, but its case has {} stages", opt.resume->string(),
-                                   resume->clock.stage_index + 1, c.stages.size()));
+      throw InputError(fmt::format("checkpoint '{}' is at stage {}, but its case has {} stages",
+                                   opt.resume->string(), resume->clock.stage_index + 1, c.stages.size()));
   }
 
   std::error_code ec;
@@ -465,10 +486,12 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     toml::table resolved = c.input;
     resolved.insert_or_assign("derived", derived_table(model, c, dt, dt_stable));
     std::ostringstream os;
-    os << "# Resolved input of this run: the case file after --set overrides, with derived values.\n" << resolved << '\n';
+    os << "# Resolved input of this run: the case file after --set overrides, with derived values.\n"
+       << resolved << '\n';
     write_atomically(opt.out_dir / "resolved.toml", os.str());
   }
-  log::info("time step {:.4g} s (safety factor {}), results in {}", dt, c.safety_factor, opt.out_dir.string());
+  log::info("time step {:.4g} s (safety factor {}), results in {}", dt, c.safety_factor,
+            opt.out_dir.string());
 
   Solver solver(model, dt);
   Outputs out(opt.out_dir, c, model, std::move(monitors),
@@ -489,8 +512,8 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     h.case_text = case_text.str();
     h.base_dir = c.base_dir.string();
     const auto clk = solver.clock();
-    h.clock = {stage_index, stage_step, clk.steps, clk.time, clk.stage_time, clk.broken_continuum, clk.broken_joint,
-               clk.last_ratio};
+    h.clock = {stage_index,    stage_step,           clk.steps,        clk.time,
+               clk.stage_time, clk.broken_continuum, clk.broken_joint, clk.last_ratio};
     h.particle_frames = out.particle_frames();
     h.bond_frames = out.bond_frames();
     io::write_checkpoint(checkpoint_file, h, model);
@@ -498,12 +521,14 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   };
   double next_checkpoint_time = opt.checkpoint_every_time > 0 ? opt.checkpoint_every_time : kInf;
   if (resume && opt.checkpoint_every_time > 0)
-    next_checkpoint_time = (std::floor(resume->clock.time / opt.checkpoint_every_time + 1e-9) + 1) * opt.checkpoint_every_time;
+    next_checkpoint_time =
+        (std::floor(resume->clock.time / opt.checkpoint_every_time + 1e-9) + 1) * opt.checkpoint_every_time;
 
   const std::size_t first_stage = resume ? static_cast<std::size_t>(resume->clock.stage_index) : 0;
   if (!resume || opt.fresh_outputs) {
-    if (resume) solver.restore({resume->clock.time, 0, resume->clock.steps, resume->clock.broken_continuum,
-                                resume->clock.broken_joint, resume->clock.last_ratio});
+    if (resume)
+      solver.restore({resume->clock.time, 0, resume->clock.steps, resume->clock.broken_continuum,
+                      resume->clock.broken_joint, resume->clock.last_ratio});
     out.history_row(solver, c.stages[resume ? static_cast<std::size_t>(resume->clock.stage_index) : 0].name,
                     solver.metrics());
   }
@@ -518,9 +543,10 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (static_cast<int>(si) == opt.stop_before_stage && !(resume && si == first_stage)) {
       checkpoint(static_cast<int>(si), 0);
       result.status = "stopped";
-      result.message = fmt::format("stopped before stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: "
-                                   "dlsm run --resume {}",
-                                   st.name, solver.steps(), solver.time(), checkpoint_file.string());
+      result.message = fmt::format(
+          "stopped before stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: "
+          "dlsm run --resume {}",
+          st.name, solver.steps(), solver.time(), checkpoint_file.string());
       halted = true;
       break;
     }
@@ -544,18 +570,21 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
       planned = planned < 0 ? by_time : std::min(planned, by_time);
     }
     const long long limit = planned >= 0 ? planned : st.max_steps;
-    std::string end = planned >= 0 ? (st.steps && (!st.duration || planned == *st.steps) ? "steps" : "duration") : "max_steps";
+    std::string end = planned >= 0
+                          ? (st.steps && (!st.duration || planned == *st.steps) ? "steps" : "duration")
+                          : "max_steps";
     long long k = 0;
     if (resume && si == first_stage) {
       const auto& rc = resume->clock;
       solver.restore({rc.time, rc.stage_time, rc.steps, rc.broken_continuum, rc.broken_joint, rc.last_ratio});
       k = rc.stage_step;
-      log::info("resumed from '{}' at step {} (stage '{}', step {} of it, t = {:.6g} s)", opt.resume->string(), rc.steps,
-                st.name, k, rc.time);
+      log::info("resumed from '{}' at step {} (stage '{}', step {} of it, t = {:.6g} s)",
+                opt.resume->string(), rc.steps, st.name, k, rc.time);
     }
     double ratio = 1.0;
     while (k < limit) {
-      const bool check = ((k + 1) % st.check_every == 0) || ((solver.steps() + 1) % c.output.history_every == 0);
+      const bool check =
+          ((k + 1) % st.check_every == 0) || ((solver.steps() + 1) % c.output.history_every == 0);
       solver.step(check);
       ++k;
       out.broken(solver);
@@ -569,7 +598,9 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
               "stage '{}' became unstable at step {} (t = {:.6g} s): {}; outputs up to this step are kept. "
               "Try a smaller solver.safety_factor (now {}) or check the material values",
               st.name, solver.steps(), solver.time(),
-              !last.finite ? "non-finite energy (NaN)" : fmt::format("displacement {:.3g} m exceeds 10 x the model size", last.max_displacement),
+              !last.finite
+                  ? "non-finite energy (NaN)"
+                  : fmt::format("displacement {:.3g} m exceeds 10 x the model size", last.max_displacement),
               c.safety_factor);
           break;
         }
@@ -590,23 +621,27 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
       if (interrupted || stop_here) {
         checkpoint(static_cast<int>(si), k);
         result.status = interrupted ? "interrupted" : "stopped";
-        result.message = fmt::format("{} in stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: dlsm run --resume {}",
-                                     interrupted ? "interrupted" : "stopped", st.name, solver.steps(), solver.time(),
-                                     checkpoint_file.string());
+        result.message = fmt::format(
+            "{} in stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: dlsm run --resume "
+            "{}",
+            interrupted ? "interrupted" : "stopped", st.name, solver.steps(), solver.time(),
+            checkpoint_file.string());
         halted = true;
         break;
       }
-      const bool by_steps = opt.checkpoint_every_steps > 0 && solver.steps() % opt.checkpoint_every_steps == 0;
+      const bool by_steps =
+          opt.checkpoint_every_steps > 0 && solver.steps() % opt.checkpoint_every_steps == 0;
       const bool by_time = solver.time() >= next_checkpoint_time - 1e-12 * dt;
       if ((by_steps || by_time) && k < limit) {
         checkpoint(static_cast<int>(si), k);
-        while (next_checkpoint_time <= solver.time() + 1e-12 * dt) next_checkpoint_time += opt.checkpoint_every_time;
+        while (next_checkpoint_time <= solver.time() + 1e-12 * dt)
+          next_checkpoint_time += opt.checkpoint_every_time;
       }
     }
     if (halted) break;
     if (end == "max_steps")
-      log::warn("stage '{}' reached max_steps = {} before the unbalanced ratio fell below {} (now {:.3g})", st.name,
-                st.max_steps, st.until_ratio.value_or(0.0), ratio);
+      log::warn("stage '{}' reached max_steps = {} before the unbalanced ratio fell below {} (now {:.3g})",
+                st.name, st.max_steps, st.until_ratio.value_or(0.0), ratio);
     last = solver.metrics();
     out.history_row(solver, st.name, last);
     if (result.status != "unstable") out.snapshot(solver);
@@ -614,8 +649,11 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     if (opt.progress)
       opt.progress({st.name, int(si), int(c.stages.size()), k, planned, last.unbalanced_ratio,
                     st.until_ratio.value_or(0.0), solver.time(), elapsed(), true});
-    stages_json.push_back({{"name", st.name}, {"steps", k}, {"end", result.status == "completed" ? end : result.status},
-                           {"time", solver.time()}, {"unbalanced_ratio", last.unbalanced_ratio}});
+    stages_json.push_back({{"name", st.name},
+                           {"steps", k},
+                           {"end", result.status == "completed" ? end : result.status},
+                           {"time", solver.time()},
+                           {"unbalanced_ratio", last.unbalanced_ratio}});
   }
   if (halted) {
     out.flush();
@@ -630,31 +668,35 @@ RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
     result.monitors[mon.name] = {u, v};
     mons[mon.name] = {{"particles", mon.particles.size()},
                       {"position", {mon.position.x(), mon.position.y(), mon.position.z()}},
-                      {"ux", u.x()}, {"uy", u.y()}, {"uz", u.z()}, {"vx", v.x()}, {"vy", v.y()}, {"vz", v.z()},
+                      {"ux", u.x()},
+                      {"uy", u.y()},
+                      {"uz", u.z()},
+                      {"vx", v.x()},
+                      {"vy", v.y()},
+                      {"vz", v.z()},
                       {"u", u.norm()}};
   }
-  nlohmann::json summary = {
-      {"title", c.title},
-      {"status", result.status},
-      {"message", result.message},
-      {"particles", model.particles.size()},
-      {"continuum_bonds", model.bonds.size()},
-      {"time_step", dt},
-      {"steps", result.steps},
-      {"time", result.time},
-      {"wall_seconds", elapsed()},
-      {"stages", stages_json},
-      {"monitors", mons},
-      {"global",
-       {{"kinetic_energy", last.kinetic_energy},
-        {"strain_energy", last.strain_energy},
-        {"unbalanced_ratio", last.unbalanced_ratio},
-        {"broken_continuum_bonds", last.broken_bonds},
-        {"broken_joint_bonds", last.broken_joint_bonds},
-        {"sliding_joint_bonds", last.sliding_joint_bonds},
-        {"joint_bonds", model.joint_mc.size() + model.joint_urd.size()},
-        {"max_displacement", last.max_displacement}}},
-      {"state_digest", fmt::format("{:016x}", io::state_digest(model))}};
+  nlohmann::json summary = {{"title", c.title},
+                            {"status", result.status},
+                            {"message", result.message},
+                            {"particles", model.particles.size()},
+                            {"continuum_bonds", model.bonds.size()},
+                            {"time_step", dt},
+                            {"steps", result.steps},
+                            {"time", result.time},
+                            {"wall_seconds", elapsed()},
+                            {"stages", stages_json},
+                            {"monitors", mons},
+                            {"global",
+                             {{"kinetic_energy", last.kinetic_energy},
+                              {"strain_energy", last.strain_energy},
+                              {"unbalanced_ratio", last.unbalanced_ratio},
+                              {"broken_continuum_bonds", last.broken_bonds},
+                              {"broken_joint_bonds", last.broken_joint_bonds},
+                              {"sliding_joint_bonds", last.sliding_joint_bonds},
+                              {"joint_bonds", model.joint_mc.size() + model.joint_urd.size()},
+                              {"max_displacement", last.max_displacement}}},
+                            {"state_digest", fmt::format("{:016x}", io::state_digest(model))}};
   // NaN is not JSON: an unstable run reports null for non-finite values.
   write_atomically(opt.out_dir / "summary.json", summary.dump(2) + "\n");
   (void)format_reason;

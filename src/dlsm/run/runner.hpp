@@ -15,7 +15,7 @@ namespace dlsm {
 
 struct ProgressInfo {
   std::string stage;
-  int stage_index = 0;         // 0-based
+  int stage_index = 0;  // 0-based
   int stage_count = 0;
   long long stage_step = 0;
   long long stage_steps_planned = -1;  // -1 when the stage ends on the unbalanced-force ratio
@@ -29,10 +29,10 @@ struct ProgressInfo {
 struct RunOptions {
   std::filesystem::path out_dir = "results";
   std::function<void(const ProgressInfo&)> progress;  // called a few times per second at most
-  const std::atomic<bool>* stop = nullptr;           // set asynchronously to stop after the current step
-  long long checkpoint_every_steps = 0;              // 0: none
-  double checkpoint_every_time = 0;                  // simulated seconds; 0: none
-  long long stop_after_steps = 0;                    // stop (with a checkpoint) once the run has done this many steps
+  const std::atomic<bool>* stop = nullptr;            // set asynchronously to stop after the current step
+  long long checkpoint_every_steps = 0;               // 0: none
+  double checkpoint_every_time = 0;                   // simulated seconds; 0: none
+  long long stop_after_steps = 0;  // stop (with a checkpoint) once the run has done this many steps
   // Stop (with a checkpoint at the boundary) before this stage index starts; -1: never.
   int stop_before_stage = -1;
   // Resume from this checkpoint. The case must be its header's case_text, possibly with overrides of
@@ -46,7 +46,7 @@ struct RunResult {
   std::string message;
   long long steps = 0;
   double time = 0;
-  std::filesystem::path checkpoint;  // the last checkpoint written, if any
+  std::filesystem::path checkpoint;                       // the last checkpoint written, if any
   std::map<std::string, std::pair<Vec3, Vec3>> monitors;  // final (u, v) of every monitor
 };
 

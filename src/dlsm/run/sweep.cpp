@@ -24,26 +24,35 @@ std::string value_dir(const std::string& parameter, double v) {
 
 }  // namespace
 
-SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>& overrides, const SweepOptions& o) {
+SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>& overrides,
+                      const SweepOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto since = [](auto t) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(); };
+  auto since = [](auto t) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  };
   const io::CaseSpec spec = io::load_case(case_file, overrides);
   const int stage = o.stage < 0 ? static_cast<int>(spec.stages.size()) - 1 : o.stage;
   if (stage < 1 || stage >= static_cast<int>(spec.stages.size()))
-    throw InputError(fmt::format("sweep: the sweep stage must be a stage after the first (the first stage(s) give the "
-                                 "state every run starts from); the case has {} stages, asked for stage {}",
-                                 spec.stages.size(), stage + 1));
+    throw InputError(
+        fmt::format("sweep: the sweep stage must be a stage after the first (the first stage(s) give the "
+                    "state every run starts from); the case has {} stages, asked for stage {}",
+                    spec.stages.size(), stage + 1));
   bool has_monitor = false;
   for (const auto& m : spec.output.monitors) has_monitor |= m.name == o.monitor;
-  if (!has_monitor) throw InputError(fmt::format("sweep: --monitor '{}' is not an [[output.monitors]] name of the case", o.monitor));
-  if (!(o.threshold > 0)) throw InputError(fmt::format("sweep: --threshold {} must be positive", o.threshold));
+  if (!has_monitor)
+    throw InputError(
+        fmt::format("sweep: --monitor '{}' is not an [[output.monitors]] name of the case", o.monitor));
+  if (!(o.threshold > 0))
+    throw InputError(fmt::format("sweep: --threshold {} must be positive", o.threshold));
   if (o.bracket && !(o.bracket->first < o.bracket->second))
-    throw InputError(fmt::format("sweep: --bisect {}:{} must have lo < hi", o.bracket->first, o.bracket->second));
+    throw InputError(
+        fmt::format("sweep: --bisect {}:{} must have lo < hi", o.bracket->first, o.bracket->second));
   if (o.bracket && !(o.tolerance > 0)) throw InputError("sweep: --tolerance must be positive");
   const std::string prefix = fmt::format("stages.{}.", stage), prefix2 = fmt::format("stages[{}].", stage);
   if (o.parameter.rfind(prefix, 0) != 0 && o.parameter.rfind(prefix2, 0) != 0)
-    throw InputError(fmt::format("sweep: --parameter '{}' must be a key of the sweep stage ({}...), e.g. {}joints.NAME.friction",
-                                 o.parameter, prefix, prefix));
+    throw InputError(fmt::format(
+        "sweep: --parameter '{}' must be a key of the sweep stage ({}...), e.g. {}joints.NAME.friction",
+        o.parameter, prefix, prefix));
 
   fs::create_directories(o.out_dir);
   SweepResult res;
@@ -55,7 +64,8 @@ SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>&
   const RunResult b = run_case(spec, base);
   res.base_wall_seconds = since(tb);
   if (b.status != "stopped")
-    throw RuntimeError(fmt::format("sweep: the run up to stage {} ended '{}': {}", stage + 1, b.status, b.message));
+    throw RuntimeError(
+        fmt::format("sweep: the run up to stage {} ended '{}': {}", stage + 1, b.status, b.message));
   const Vec3 u_start = b.monitors.at(o.monitor).first;
   const auto header = io::read_checkpoint_header(b.checkpoint);
 
@@ -80,13 +90,15 @@ SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>&
     const auto& [u, vel] = r.monitors.at(o.monitor);
     row.displacement = (u - u_start).norm();
     row.velocity = vel.norm();
-    const double measure = o.criterion == SweepOptions::Criterion::kDisplacement ? row.displacement : row.velocity;
+    const double measure =
+        o.criterion == SweepOptions::Criterion::kDisplacement ? row.displacement : row.velocity;
     // An unstable (blown-up) run is not a stable wedge.
     row.stable = r.status == "completed" && measure < o.threshold;
     res.rows.push_back(row);
     if (o.report)
-      o.report(fmt::format("{} = {:<8g} displacement {:.4e} m  velocity {:.4e} m/s  {}  ({} steps, {:.1f} s)", o.parameter, v,
-                           row.displacement, row.velocity, row.stable ? "stable" : "UNSTABLE", row.steps, row.wall_seconds));
+      o.report(fmt::format("{} = {:<8g} displacement {:.4e} m  velocity {:.4e} m/s  {}  ({} steps, {:.1f} s)",
+                           o.parameter, v, row.displacement, row.velocity, row.stable ? "stable" : "UNSTABLE",
+                           row.steps, row.wall_seconds));
     return res.rows.back();
   };
   for (double v : o.values) run_value(v);
@@ -97,8 +109,9 @@ SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>&
     const std::size_t before = res.rows.size();
     const bool lo_stable = run_value(lo).stable, hi_stable = run_value(hi).stable;
     if (lo_stable || !hi_stable)
-      throw InputError(fmt::format("sweep: the bracket {}:{} does not hold the critical value ({} is {}, {} is {}); widen it",
-                                   lo, hi, lo, lo_stable ? "stable" : "unstable", hi, hi_stable ? "stable" : "unstable"));
+      throw InputError(fmt::format(
+          "sweep: the bracket {}:{} does not hold the critical value ({} is {}, {} is {}); widen it", lo, hi,
+          lo, lo_stable ? "stable" : "unstable", hi, hi_stable ? "stable" : "unstable"));
     while (hi - lo > o.tolerance * (1 + 1e-9)) {
       const double mid = 0.5 * (lo + hi);
       (run_value(mid).stable ? hi : lo) = mid;
@@ -114,24 +127,32 @@ SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>&
   csv << "value,displacement,velocity,stable,steps,wall_seconds,status,dir\n";
   nlohmann::json rows = nlohmann::json::array();
   std::vector<SweepRow> sorted = res.rows;
-  std::sort(sorted.begin(), sorted.end(), [](const SweepRow& a, const SweepRow& c) { return a.value < c.value; });
+  std::sort(sorted.begin(), sorted.end(),
+            [](const SweepRow& a, const SweepRow& c) { return a.value < c.value; });
   for (const auto& r : sorted) {
-    csv << fmt::format("{},{:.10g},{:.10g},{},{},{:.3f},{},{}\n", r.value, r.displacement, r.velocity, r.stable ? 1 : 0,
-                       r.steps, r.wall_seconds, r.status, fs::relative(r.dir, o.out_dir).string());
-    rows.push_back({{"value", r.value}, {"displacement", r.displacement}, {"velocity", r.velocity}, {"stable", r.stable},
-                    {"steps", r.steps}, {"wall_seconds", r.wall_seconds}, {"status", r.status},
+    csv << fmt::format("{},{:.10g},{:.10g},{},{},{:.3f},{},{}\n", r.value, r.displacement, r.velocity,
+                       r.stable ? 1 : 0, r.steps, r.wall_seconds, r.status,
+                       fs::relative(r.dir, o.out_dir).string());
+    rows.push_back({{"value", r.value},
+                    {"displacement", r.displacement},
+                    {"velocity", r.velocity},
+                    {"stable", r.stable},
+                    {"steps", r.steps},
+                    {"wall_seconds", r.wall_seconds},
+                    {"status", r.status},
                     {"dir", fs::relative(r.dir, o.out_dir).string()}});
   }
-  nlohmann::json j = {{"case", case_file.string()},
-                      {"parameter", o.parameter},
-                      {"monitor", o.monitor},
-                      {"criterion", o.criterion == SweepOptions::Criterion::kDisplacement ? "displacement" : "velocity"},
-                      {"threshold", o.threshold},
-                      {"rows", rows},
-                      {"runs", res.rows.size()},
-                      {"bisection_runs", res.bisection_runs},
-                      {"base_wall_seconds", res.base_wall_seconds},
-                      {"total_wall_seconds", res.total_wall_seconds}};
+  nlohmann::json j = {
+      {"case", case_file.string()},
+      {"parameter", o.parameter},
+      {"monitor", o.monitor},
+      {"criterion", o.criterion == SweepOptions::Criterion::kDisplacement ? "displacement" : "velocity"},
+      {"threshold", o.threshold},
+      {"rows", rows},
+      {"runs", res.rows.size()},
+      {"bisection_runs", res.bisection_runs},
+      {"base_wall_seconds", res.base_wall_seconds},
+      {"total_wall_seconds", res.total_wall_seconds}};
   if (res.critical) {
     j["critical"] = *res.critical;
     j["largest_unstable"] = *res.largest_unstable;

@@ -13,14 +13,14 @@
 namespace dlsm {
 
 struct SweepOptions {
-  std::string parameter;             // a case key of the sweep stage, e.g. stages.1.joints.A.friction
-  std::vector<double> values;        // values to run (may be empty when bisecting)
+  std::string parameter;       // a case key of the sweep stage, e.g. stages.1.joints.A.friction
+  std::vector<double> values;  // values to run (may be empty when bisecting)
   std::optional<std::pair<double, double>> bracket;  // bisection interval (lo unstable, hi stable)
-  double tolerance = 0.1;            // bisection stops when hi - lo <= tolerance
-  std::string monitor;               // the monitor judged
+  double tolerance = 0.1;                            // bisection stops when hi - lo <= tolerance
+  std::string monitor;                               // the monitor judged
   enum class Criterion { kDisplacement, kVelocity } criterion = Criterion::kDisplacement;
-  double threshold = 0;              // stable when the criterion's value is below it
-  int stage = -1;                    // the sweep stage (0-based); -1: the last stage
+  double threshold = 0;  // stable when the criterion's value is below it
+  int stage = -1;        // the sweep stage (0-based); -1: the last stage
   std::filesystem::path out_dir = "results/sweep";
   std::function<void(const std::string&)> report;  // one line per finished run
 };
@@ -37,11 +37,11 @@ struct SweepRow {
 };
 
 struct SweepResult {
-  std::vector<SweepRow> rows;            // in the order run
-  std::optional<double> critical;        // smallest stable value found by bisection
+  std::vector<SweepRow> rows;      // in the order run
+  std::optional<double> critical;  // smallest stable value found by bisection
   std::optional<double> largest_unstable;
   int bisection_runs = 0;
-  double base_wall_seconds = 0;          // the consolidation run
+  double base_wall_seconds = 0;  // the consolidation run
   double total_wall_seconds = 0;
 };
 

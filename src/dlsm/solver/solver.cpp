@@ -73,7 +73,8 @@ void Solver::step(bool measure) {
     last_broken_.push_back({steps_, time_, BondKind::kContinuum, e, b.state[e] == kBrokenTension});
   }
   for (std::size_t k = 0; k < joint_events_.size(); ++k)
-    last_broken_.push_back({steps_, time_, k < n_mc_events ? BondKind::kJointMohrCoulomb : BondKind::kJointURD,
+    last_broken_.push_back({steps_, time_,
+                            k < n_mc_events ? BondKind::kJointMohrCoulomb : BondKind::kJointURD,
                             joint_events_[k].bond, joint_events_[k].event == kJointBrokeTension});
   broken_total_ += newly_broken_.size();
   broken_joints_ += joint_events_.size();
@@ -81,7 +82,8 @@ void Solver::step(bool measure) {
   // External loads at time t.
   for (const auto& set : cond_.loads) {
     const double s = set.scale(stage_time_);
-    for (std::size_t k = 0; k < set.particles.size(); ++k) p.f[static_cast<std::size_t>(set.particles[k])] += s * set.force[k];
+    for (std::size_t k = 0; k < set.particles.size(); ++k)
+      p.f[static_cast<std::size_t>(set.particles[k])] += s * set.force[k];
   }
   const Vec3 g = cond_.gravity * cond_.gravity_scale(stage_time_);
   // Prescribed velocities at t + dt/2.
@@ -141,7 +143,8 @@ Metrics Solver::metrics() {
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
   Metrics m = quick_metrics();
-  m.strain_energy = bond_energy(p, model_.bonds, model_.laws) + joint_energy(p, model_.joint_mc, model_.mc_laws) +
+  m.strain_energy = bond_energy(p, model_.bonds, model_.laws) +
+                    joint_energy(p, model_.joint_mc, model_.mc_laws) +
                     joint_energy(p, model_.joint_urd, model_.urd_laws);
   for (const JointBonds* g : {&model_.joint_mc, &model_.joint_urd})
     for (const auto& st : g->state) m.sliding_joint_bonds += st.sliding() ? 1 : 0;
@@ -153,7 +156,8 @@ Metrics Solver::quick_metrics() const {
   const auto& p = model_.particles;
   const std::size_t n = static_cast<std::size_t>(p.n_owned);
   Metrics m;
-  m.kinetic_energy = deterministic_sum(n, [&](std::size_t i) { return 0.5 * p.mass[i] * p.v[i].squaredNorm(); });
+  m.kinetic_energy =
+      deterministic_sum(n, [&](std::size_t i) { return 0.5 * p.mass[i] * p.v[i].squaredNorm(); });
   m.unbalanced_ratio = last_ratio_;
   m.max_displacement = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.u[i].squaredNorm(); }));
   m.max_velocity = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.v[i].squaredNorm(); }));

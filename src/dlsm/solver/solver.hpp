@@ -25,7 +25,7 @@ struct Damping {
 
 struct VelocityConstraint {
   std::vector<Index> particles;
-  std::uint8_t mask = 0;       // FixMask of the constrained components
+  std::uint8_t mask = 0;  // FixMask of the constrained components
   Vec3 velocity = Vec3::Zero();
   TimeFunction scale;
 };
@@ -50,8 +50,8 @@ struct BrokenBond {
   std::int64_t step;
   double time;
   BondKind kind;
-  std::size_t bond;   // index in its group (Model::bonds, joint_mc or joint_urd)
-  bool tension;       // failure mode: tension (true) or shear
+  std::size_t bond;  // index in its group (Model::bonds, joint_mc or joint_urd)
+  bool tension;      // failure mode: tension (true) or shear
 };
 
 struct Metrics {
@@ -60,8 +60,8 @@ struct Metrics {
   double unbalanced_ratio = 0;  // sum |unbalanced force| / sum (|bond forces| + |loads| + |weight|)
   double max_displacement = 0;
   double max_velocity = 0;
-  std::size_t broken_bonds = 0;       // continuum bonds broken so far
-  std::size_t broken_joint_bonds = 0; // joint bonds that lost sigma_t and c
+  std::size_t broken_bonds = 0;        // continuum bonds broken so far
+  std::size_t broken_joint_bonds = 0;  // joint bonds that lost sigma_t and c
   std::size_t sliding_joint_bonds = 0;
   bool finite = true;
 };
