@@ -12,7 +12,8 @@
 # allocation above FUZZ_RSS_MB (default 2048) stops that fuzzer; its input is saved under fuzz/crashes/NAME/
 # and the script exits non-zero after running the others. Reproduce with
 #   build/fuzz/fuzz/NAME_fuzzer fuzz/crashes/NAME/crash-...
-# A fixed crash input belongs in fuzz/regressions/NAME/ (checked by the unit tests).
+# A fixed crash input belongs in fuzz/regressions/NAME/ (checked by the unit tests). With two cores or more
+# the fuzzers run side by side (each is single-threaded); FUZZ_BUILD_JOBS (default nproc) limits the build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -44,32 +45,55 @@ export TMPDIR="$PWD/build/fuzz/tmp"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 
-failed=()
-for name in "${names[@]}"; do
-  fuzzer="build/fuzz/fuzz/${name}_fuzzer"
-  work="build/fuzz/work/$name"
-  crashes="fuzz/crashes/$name"
+# One fuzzer: copy of the corpus in build/fuzz/work/NAME/, log there, crash inputs in fuzz/crashes/NAME/.
+run_one() {
+  local name=$1 fuzzer="build/fuzz/fuzz/${1}_fuzzer" work="build/fuzz/work/$1" crashes="fuzz/crashes/$1"
   rm -rf "$work"
   mkdir -p "$work/corpus" "$crashes" "fuzz/regressions/$name"
   cp -r "fuzz/corpus/$name/." "$work/corpus/"
-  echo "fuzz.sh: $name for ${seconds}s (corpus $(find "$work/corpus" -type f | wc -l) files, crashes to $crashes/)"
-  status=0
   # The first directory receives the new inputs; the regression inputs are read only.
   "$fuzzer" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb="$rss" -max_len=16384 \
     -dict="fuzz/$name.dict" -artifact_prefix="$crashes/" -print_final_stats=1 \
-    "$work/corpus" "fuzz/regressions/$name" > "$work/log.txt" 2>&1 || status=$?
+    "$work/corpus" "fuzz/regressions/$name" > "$work/log.txt" 2>&1
+}
+
+# The fuzzers are single-threaded: with two cores or more they run side by side.
+names_run=()
+pids=()
+for name in "${names[@]}"; do
+  echo "fuzz.sh: $name for ${seconds}s (corpus $(find "fuzz/corpus/$name" -type f | wc -l) files, crashes to fuzz/crashes/$name/)"
+  if [ "$(nproc)" -ge 2 ]; then
+    run_one "$name" &
+    pids+=($!)
+  else
+    status=0
+    run_one "$name" || status=$?
+    pids+=("status:$status")
+  fi
+  names_run+=("$name")
+done
+
+failed=()
+for k in "${!names_run[@]}"; do
+  name=${names_run[$k]}
+  work="build/fuzz/work/$name"
+  status=0
+  case "${pids[$k]}" in
+    status:*) status=${pids[$k]#status:} ;;
+    *) wait "${pids[$k]}" || status=$? ;;
+  esac
   grep -E "^stat::number_of_executed_units|^stat::new_units_added|^stat::peak_rss_mb" "$work/log.txt" |
     sed "s/^/fuzz.sh: $name: /" || true
   if [ "$status" -ne 0 ]; then
-    echo "fuzz.sh: $name FAILED (exit $status); log $work/log.txt, input in $crashes/:" >&2
-    grep -E "ERROR|==[0-9]+==|SUMMARY|runtime error|uncaught|Test unit written|deadly|Timeout|out-of-memory" \
+    echo "fuzz.sh: $name FAILED (exit $status); log $work/log.txt, input in fuzz/crashes/$name/:" >&2
+    grep -E "ERROR|SUMMARY|runtime error|uncaught|what\(\)|Test unit written|deadly|Timeout|out-of-memory" \
       "$work/log.txt" | head -20 >&2 || true
     failed+=("$name")
     continue
   fi
   if [ "$merge" -eq 1 ]; then
     before=$(find "fuzz/corpus/$name" -type f | wc -l)
-    "$fuzzer" -merge=1 -timeout="$timeout" -rss_limit_mb="$rss" -max_len=16384 \
+    "build/fuzz/fuzz/${name}_fuzzer" -merge=1 -timeout="$timeout" -rss_limit_mb="$rss" -max_len=16384 \
       "fuzz/corpus/$name" "$work/corpus" > "$work/merge.txt" 2>&1
     echo "fuzz.sh: $name: merged $(($(find "fuzz/corpus/$name" -type f | wc -l) - before)) new inputs into fuzz/corpus/$name/"
   fi

@@ -1,8 +1,20 @@
 #!/usr/bin/env bash
-# Sets up (Debian packages), builds with warnings as errors, and runs the test suite.
+# Sets up (Debian packages), builds with warnings as errors, and runs the test suite; then runs the fast tests
+# again under AddressSanitizer + UndefinedBehaviorSanitizer (preset asan) and each fuzzer for FUZZ_SECONDS
+# seconds (default 30, see scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 cmake --preset ci
 cmake --build --preset ci -j "$(nproc)"
 ctest --preset ci
+
+start=$SECONDS
+# The asan test preset leaves out the slow example runs (Example*, JointExamples*, Invariance*, Energy*).
+cmake --preset asan
+cmake --build --preset asan -j "$(nproc)"
+ctest --preset asan -j "$(nproc)"
+echo "test.sh: asan build and tests took $((SECONDS - start)) s"
+start=$SECONDS
+FUZZ_SECONDS="${FUZZ_SECONDS:-30}" ./scripts/fuzz.sh
+echo "test.sh: fuzz build and runs took $((SECONDS - start)) s"

@@ -8,7 +8,9 @@ namespace dlsm {
 namespace {
 
 // Cubic II block of n^3 particles: face bonds 3 n^2 (n-1), edge (face-diagonal) bonds 6 n (n-1)^2.
-long cubic2_bonds(long n) { return 3 * n * n * (n - 1) + 6 * n * (n - 1) * (n - 1); }
+long cubic2_bonds(long n) {
+  return 3 * n * n * (n - 1) + 6 * n * (n - 1) * (n - 1);
+}
 
 nlohmann::json run_bench(const std::string& name, const std::string& args) {
   const auto dir = testing::temp_dir(name);
@@ -23,8 +25,8 @@ TEST(Bench, WritesOneRecordPerThreadCountWithEveryField) {
   const auto j = run_bench("bench", "--n 8 --steps 5 --threads 1,2");
   ASSERT_TRUE(j.is_array());
   ASSERT_EQ(j.size(), 2u);
-  for (const char* key : {"n", "particles", "continuum_bonds", "joint_bonds", "bonds", "joint_planes", "steps",
-                          "threads", "repeat", "dt", "build_seconds", "seconds", "seconds_per_step",
+  for (const char* key : {"n", "particles", "continuum_bonds", "joint_bonds", "bonds", "joint_planes",
+                          "steps", "threads", "repeat", "dt", "build_seconds", "seconds", "seconds_per_step",
                           "particle_steps_per_second", "bond_steps_per_second", "kinetic_energy",
                           "rss_after_build_bytes", "peak_rss_bytes", "peak_bytes_per_particle"})
     for (const auto& r : j) EXPECT_TRUE(r.contains(key)) << key;
@@ -42,7 +44,8 @@ TEST(Bench, WritesOneRecordPerThreadCountWithEveryField) {
     EXPECT_GT(r["peak_rss_bytes"].get<long>(), 0);
     EXPECT_NEAR(r["peak_bytes_per_particle"].get<double>() * 512, r["peak_rss_bytes"].get<double>(), 1.0);
     // Throughput is consistent with the wall time and the counts.
-    EXPECT_NEAR(r["particle_steps_per_second"].get<double>() * r["seconds"].get<double>(), 512.0 * 5, 1e-6 * 512 * 5);
+    EXPECT_NEAR(r["particle_steps_per_second"].get<double>() * r["seconds"].get<double>(), 512.0 * 5,
+                1e-6 * 512 * 5);
     EXPECT_NEAR(r["bond_steps_per_second"].get<double>() * r["seconds"].get<double>(),
                 double(cubic2_bonds(8)) * 5, 1e-6 * double(cubic2_bonds(8)) * 5);
     EXPECT_GT(r["kinetic_energy"].get<double>(), 0.0);
@@ -63,7 +66,7 @@ TEST(Bench, JointSetTurnsContinuumBondsIntoJointBonds) {
 
 TEST(Bench, RejectsBadOptions) {
   const auto dir = testing::temp_dir("bench_bad");
-  for (const char* args : {"--n 1", "--steps 0", "--threads 0", "--joints -1"}) {
+  for (const char* args : {"--n 1", "--n 1000", "--steps 0", "--threads 0", "--joints -1"}) {
     const auto r = testing::run_dlsm(std::string("bench ") + args, dir / "log.txt");
     EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
   }

@@ -1,21 +1,104 @@
 #include "dlsm/io/case.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <set>
-#include <unistd.h>
+#include <sstream>
+#include <stdexcept>
 
 #include "dlsm/core/log.hpp"
 #include "dlsm/io/toml_reader.hpp"
 #include "dlsm/joints/joints.hpp"
+#include "dlsm/physics/stiffness.hpp"
 
 namespace dlsm::io {
 
 namespace {
 
 const std::vector<std::string> kFaces = {"x-", "x+", "y-", "y+", "z-", "z+"};
+
+// Limits on counts in a case, so that hostile or mistyped input is refused before anything is allocated.
+constexpr long long kMaxDiscSegments = 10'000;
+constexpr std::size_t kMaxPolygonVertices = 1'000;  // ear clipping is O(n^2), O(n^3) for a bad polygon
+constexpr double kMaxSetPlanes = 10'000;
+constexpr std::size_t kMaxBodies = 65'534;  // body and joint indices are 16-bit
+constexpr std::size_t kMaxJoints = 65'534;
+constexpr std::size_t kMaxOverrideKeyParts = 64;
+constexpr double kMaxCoordinateInParticles = 1e9;  // beyond, lattice positions lose precision
+constexpr double kMaxSpringStiffness = 1e150;      // N/m; series stiffness 2ab/(a+b) must not overflow
+// toml++ recurses once per part of a dotted key and per nested value, and overflows the stack on a key of
+// ~10^4 parts: texts whose nesting could be that deep are refused before they are parsed.
+constexpr std::size_t kMaxNesting = 4096;
+
+// An upper bound of the nesting depth toml++ would build for `text`: (longest dotted key + 1) x (deepest
+// bracket nesting + 1), scanning outside strings and comments. Legitimate cases stay far below kMaxNesting.
+void check_nesting(std::string_view text, std::string_view source) {
+  std::size_t dots = 0, max_dots = 0, depth = 0, max_depth = 0;
+  bool token = false;  // the last significant thing was a key part (a bare word or a string)
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char ch = text[i];
+    if (ch == '"' || ch == '\'') {
+      const bool multi = text.substr(i, 3) == std::string_view(ch == '"' ? "\"\"\"" : "\'\'\'");
+      std::size_t k = i + (multi ? 3 : 1);
+      while (k < text.size()) {
+        if (ch == '"' && text[k] == '\\') {
+          k += 2;
+          continue;
+        }
+        if (text[k] == ch && (!multi || text.substr(k, 3) == text.substr(i, 3))) break;
+        if (!multi && text[k] == '\n') break;
+        ++k;
+      }
+      i = std::min(text.size(), k + (multi ? 3 : 1)) - 1;
+      token = true;
+    } else if (ch == '#') {
+      while (i < text.size() && text[i] != '\n') ++i;
+      dots = 0;
+      token = false;
+    } else if (ch == '.') {
+      if (token) max_dots = std::max(max_dots, ++dots);
+      token = false;
+    } else if (ch == ' ' || ch == '\t') {
+      continue;
+    } else if (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-' || ch == '+') {
+      token = true;
+    } else {
+      if (ch == '[' || ch == '{') max_depth = std::max(max_depth, ++depth);
+      if ((ch == ']' || ch == '}') && depth > 0) --depth;
+      dots = 0;
+      token = false;
+    }
+    if ((max_dots + 1) * (max_depth + 1) > kMaxNesting)
+      throw InputError(
+          fmt::format("{}: keys or values nested too deeply (at least {} parts in a dotted key, {} "
+                      "levels of brackets); expected at most {} levels of nesting",
+                      source, max_dots + 1, max_depth, kMaxNesting));
+  }
+}
+
+// Extent of the box [lo, hi] along the normal of a plane (dip, dip direction).
+double normal_from_dip_extent(double dip, double dip_direction, const Vec3& lo, const Vec3& hi) {
+  return joints::normal_from_dip(dip, dip_direction).cwiseAbs().dot(hi - lo);
+}
+
+Check integer_in(long long lo, long long hi) {
+  return {[=](double x) { return x >= double(lo) && x <= double(hi); },
+          fmt::format("an integer in [{}, {}]", lo, hi)};
+}
+
+// Rethrows the std::invalid_argument of a joint geometry builder as an InputError naming the key.
+template <class F>
+auto joint_geometry(const TableReader& g, F&& build) {
+  try {
+    return build();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fmt::format("{}: {}", g.path(), e.what()));
+  }
+}
 
 TimeFunction read_time_function(TableReader& r, std::string_view key) {
   TimeFunction tf;
@@ -38,9 +121,10 @@ Selection read_selection(TableReader& r, const std::set<std::string>& bodies, bo
   const bool has_face = r.has("face"), has_region = r.has("region"), has_all = r.has("all");
   const int n = int(has_face) + int(has_region) + int(has_all);
   if (n != 1)
-    throw InputError(fmt::format("{}: expected exactly one of 'face' (one of x-, x+, y-, y+, z-, z+), "
-                                 "'region' ({{min = [..], max = [..]}}){}; found {}",
-                                 r.path(), allow_all ? " or 'all = true'" : "", n));
+    throw InputError(
+        fmt::format("{}: expected exactly one of 'face' (one of x-, x+, y-, y+, z-, z+), "
+                    "'region' ({{min = [..], max = [..]}}){}; found {}",
+                    r.path(), allow_all ? " or 'all = true'" : "", n));
   if (has_face) {
     const std::string f = r.choice("face", kFaces, std::nullopt);
     s.kind = Selection::Kind::kFace;
@@ -62,17 +146,20 @@ Selection read_selection(TableReader& r, const std::set<std::string>& bodies, bo
     s.body = r.string("body", "name of a body");
     if (!bodies.count(s.body)) {
       const std::string near = nearest(s.body, bodies);
-      r.fail("body", fmt::format("the name of a body{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+      r.fail("body", fmt::format("the name of a body{}",
+                                 near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
     }
   }
   return s;
 }
 
 std::uint8_t read_components(TableReader& r) {
-  const std::string comps = r.string_or("components", "xyz", "displacement components to fix, e.g. \"z\" or \"xyz\"");
+  const std::string comps =
+      r.string_or("components", "xyz", "displacement components to fix, e.g. \"z\" or \"xyz\"");
   std::uint8_t mask = 0;
   for (char c : comps) {
-    if (c != 'x' && c != 'y' && c != 'z') r.fail("components", "a string made of the letters x, y, z (e.g. \"xz\")");
+    if (c != 'x' && c != 'y' && c != 'z')
+      r.fail("components", "a string made of the letters x, y, z (e.g. \"xz\")");
     mask |= static_cast<std::uint8_t>(1u << (c - 'x'));
   }
   if (!mask) r.fail("components", "at least one of x, y, z");
@@ -93,7 +180,9 @@ Material read_material(TableReader& r, const std::string& name) {
   return m;
 }
 
-Check friction_angle() { return in_range(0.0, 90.0, false, true); }
+Check friction_angle() {
+  return in_range(0.0, 90.0, false, true);
+}
 
 JointProperties read_joint_properties(TableReader& r) {
   JointProperties p;
@@ -103,7 +192,8 @@ JointProperties read_joint_properties(TableReader& r) {
   p.cohesion = r.number_or("cohesion", 0.0, non_negative(), "cohesion in Pa");
   p.tensile_strength = r.number_or("tensile_strength", 0.0, non_negative(), "tensile strength in Pa");
   p.dilation_deg = r.number_or("dilation", 0.0, friction_angle(), "dilation angle in degrees (law \"urd\")");
-  p.dilation_limit = r.number_or("dilation_limit", kInf, positive(), "shear deformation at which dilation stops, m");
+  p.dilation_limit =
+      r.number_or("dilation_limit", kInf, positive(), "shear deformation at which dilation stops, m");
   return p;
 }
 
@@ -119,37 +209,53 @@ std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std:
       ++found;
     }
   if (found != 1)
-    throw InputError(fmt::format("{}: expected exactly one of 'plane', 'disc', 'polygon', 'set', 'mesh' (found {})",
-                                 r.path(), found));
+    throw InputError(fmt::format(
+        "{}: expected exactly one of 'plane', 'disc', 'polygon', 'set', 'mesh' (found {})", r.path(), found));
   auto g = r.table(kind);
   std::vector<joints::JointSurface> out;
   auto orientation = [&](double& dip, double& dd, Vec3& point, const char* point_key) {
     dip = g.number("dip", in_range(0.0, 90.0, false, false), "dip in degrees (0-90)");
-    dd = g.number("dip_direction", in_range(0.0, 360.0, false, false), "dip direction in degrees clockwise from North (+y)");
+    dd = g.number("dip_direction", in_range(0.0, 360.0, false, false),
+                  "dip direction in degrees clockwise from North (+y)");
     point = g.vec3(point_key, "a point on the joint, m");
   };
   double dip = 0, dd = 0;
   Vec3 point = Vec3::Zero();
   if (kind == "plane") {
     orientation(dip, dd, point, "point");
-    out.push_back({name, joints::plane_in_box(dip, dd, point, lo, hi)});
+    out.push_back({name, joint_geometry(g, [&] { return joints::plane_in_box(dip, dd, point, lo, hi); })});
   } else if (kind == "disc") {
     orientation(dip, dd, point, "centre");
     const double radius = g.number("radius", positive(), "disc radius, m");
-    const auto segments = g.integer_or("segments", 64, integer_at_least(3), "number of sides of the disc polygon");
-    out.push_back({name, joints::disc(dip, dd, point, radius, lo, hi, static_cast<int>(segments))});
+    const auto segments =
+        g.integer_or("segments", 64, integer_in(3, kMaxDiscSegments), "number of sides of the disc polygon");
+    out.push_back({name, joint_geometry(g, [&] {
+                     return joints::disc(dip, dd, point, radius, lo, hi, static_cast<int>(segments));
+                   })});
   } else if (kind == "polygon") {
     std::vector<Vec3> vertices;
     const auto flat = g.numbers_nested("vertices", "polygon vertices [[x, y, z], ...], m");
     for (const auto& v : flat) vertices.push_back(v);
     if (vertices.size() < 3) g.fail("vertices", "at least 3 vertices [[x, y, z], ...]");
-    out.push_back({name, joints::polygon(vertices, lo, hi)});
+    if (vertices.size() > kMaxPolygonVertices)
+      g.fail("vertices", fmt::format("at most {} vertices (found {}; a mesh file can hold any surface)",
+                                     kMaxPolygonVertices, vertices.size()));
+    out.push_back({name, joint_geometry(g, [&] { return joints::polygon(vertices, lo, hi); })});
   } else if (kind == "set") {
     orientation(dip, dd, point, "point");
     const double spacing = g.number("spacing", positive(), "spacing between the planes of the set, m");
     joints::JointSetOptions opt;
-    opt.max_count = static_cast<int>(g.integer_or("count", 0, integer_at_least(0), "number of planes (0: fill the model)"));
-    out = joints::joint_set(name, dip, dd, point, spacing, lo, hi, opt);
+    opt.max_count =
+        static_cast<int>(g.integer_or("count", 0, integer_in(0, static_cast<long long>(kMaxSetPlanes)),
+                                      "number of planes (0: fill the model)"));
+    // Planes across the box along the normal, before any is built.
+    const double across = normal_from_dip_extent(dip, dd, lo, hi);
+    if (!(across / spacing <= kMaxSetPlanes))
+      g.fail("spacing",
+             fmt::format("a spacing giving at most {} planes across the model's box ({} m along the "
+                         "set's normal; this spacing gives about {:.3g})",
+                         kMaxSetPlanes, across, across / spacing));
+    out = joint_geometry(g, [&] { return joints::joint_set(name, dip, dd, point, spacing, lo, hi, opt); });
   } else {
     std::filesystem::path file = g.string("file", "path of an STL or OBJ file, relative to the case file");
     if (file.is_relative()) file = base_dir / file;
@@ -157,7 +263,8 @@ std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std:
       auto res = joints::read_mesh(file.string());
       for (const auto& w : res.warnings) log::warn("{}: {}", g.path(), w);
       if (res.degenerate_dropped > 0)
-        log::warn("{}: dropped {} degenerate triangles of '{}'", g.path(), res.degenerate_dropped, file.string());
+        log::warn("{}: dropped {} degenerate triangles of '{}'", g.path(), res.degenerate_dropped,
+                  file.string());
       out.push_back({name, std::move(res.triangles)});
     } catch (const joints::MeshError& e) {
       throw InputError(fmt::format("{}.file = \"{}\": {}", g.path(), file.string(), e.what()));
@@ -171,8 +278,9 @@ std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std:
     tris += s.triangles.size();
   }
   if (tris == 0)
-    throw InputError(fmt::format("{}: joint '{}' has no triangle inside the model's box [{}, {}, {}]-[{}, {}, {}]",
-                                 r.path(), name, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
+    throw InputError(
+        fmt::format("{}: joint '{}' has no triangle inside the model's box [{}, {}, {}]-[{}, {}, {}]",
+                    r.path(), name, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()));
   return out;
 }
 
@@ -186,7 +294,8 @@ std::string Selection::describe() const {
     case Kind::kFace:
       return fmt::format("face {}{}{}", char('x' + axis), side < 0 ? '-' : '+', b);
     case Kind::kRegion:
-      return fmt::format("region [{}, {}, {}]-[{}, {}, {}]{}", lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), b);
+      return fmt::format("region [{}, {}, {}]-[{}, {}, {}]{}", lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(),
+                         b);
   }
   return {};
 }
@@ -199,6 +308,7 @@ void apply_override(toml::table& root, const std::string& assignment) {
   const std::string text = assignment.substr(eq + 1);
 
   // Parse the value as TOML; a bare word is taken as a string.
+  check_nesting(text, fmt::format("--set '{}'", assignment));
   std::optional<toml::table> parsed;
   try {
     parsed = toml::parse("v = " + text);
@@ -222,6 +332,9 @@ void apply_override(toml::table& root, const std::string& assignment) {
   }
   if (!cur.empty()) segs.push_back(cur);
   if (segs.empty()) throw InputError(fmt::format("--set '{}': empty key", assignment));
+  if (segs.size() > kMaxOverrideKeyParts)
+    throw InputError(fmt::format("--set '{}': a key of {} parts; expected at most {}",
+                                 assignment.substr(0, 80), segs.size(), kMaxOverrideKeyParts));
 
   toml::node* node = &root;
   std::string walked;
@@ -240,8 +353,8 @@ void apply_override(toml::table& root, const std::string& assignment) {
       char* end = nullptr;
       const long idx = std::strtol(s.c_str(), &end, 10);
       if (*end != '\0' || idx < 0 || static_cast<std::size_t>(idx) >= a->size())
-        throw InputError(fmt::format("--set '{}': '{}' is not an index of an array of {} elements", assignment,
-                                     walked, a->size()));
+        throw InputError(fmt::format("--set '{}': '{}' is not an index of an array of {} elements",
+                                     assignment, walked, a->size()));
       if (last) {
         a->replace(a->begin() + idx, value);
         return;
@@ -257,16 +370,25 @@ CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::str
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec))
     throw InputError(fmt::format("case file '{}' does not exist or is not a regular file", file.string()));
-  toml::table t;
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw InputError(fmt::format("case file '{}' cannot be read", file.string()));
+  toml::table t = parse_toml(text.str(), file.string());
+  for (const auto& o : overrides) apply_override(t, o);
+  return parse_case(std::move(t),
+                    file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path());
+}
+
+toml::table parse_toml(std::string_view text, const std::string& source) {
+  check_nesting(text, source);
   try {
-    t = toml::parse_file(file.string());
+    return toml::parse(text, source);
   } catch (const toml::parse_error& e) {
     const auto& src = e.source();
-    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", file.string(), src.begin.line, src.begin.column,
+    throw InputError(fmt::format("{}:{}:{}: TOML syntax error: {}", source, src.begin.line, src.begin.column,
                                  e.description()));
   }
-  for (const auto& o : overrides) apply_override(t, o);
-  return parse_case(std::move(t), file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path());
 }
 
 CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
@@ -280,9 +402,12 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
     auto lat = root.table("lattice");
     const std::string type = lat.choice("type", {"cubic2", "bcc"}, std::string("cubic2"));
     c.lattice.type = type == "bcc" ? LatticeType::kBcc : LatticeType::kCubic2;
-    c.lattice.d = lat.number("particle_size", positive(), "particle size d in m");
-    c.lattice.gap_threshold =
-        lat.number_or("gap_threshold", 0.5, in_range(0.0, 1.0, true, true), "bond gap threshold as a fraction of d");
+    // Bounded so that d^3 (the particle volume) and the particle count stay finite and non-zero.
+    const Check size_check{[](double x) { return x >= 1e-100 && x <= 1e100; },
+                           "a positive number (1e-100 to 1e100)"};
+    c.lattice.d = lat.number("particle_size", size_check, "particle size d in m");
+    c.lattice.gap_threshold = lat.number_or("gap_threshold", 0.5, in_range(0.0, 1.0, true, true),
+                                            "bond gap threshold as a fraction of d");
     lat.finish();
   }
 
@@ -294,8 +419,23 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       auto mt = mats.table(name);
       material_index[name] = static_cast<int>(c.materials.size());
       c.materials.push_back(read_material(mt, name));
+      // Stiffness and mass must be finite for the time step and the forces to be.
+      const auto k =
+          spring_stiffness(c.materials.back().E, c.materials.back().nu, lattice_constants(c.lattice).alpha);
+      if (!(std::abs(k.kn) <= kMaxSpringStiffness) || !(std::abs(k.ks) <= kMaxSpringStiffness))
+        mt.fail("E",
+                fmt::format("a Young's modulus giving spring stiffnesses below {:g} N/m with nu = {} and "
+                            "particle_size = {} (this one gives kn = {:g}, ks = {:g})",
+                            kMaxSpringStiffness, c.materials.back().nu, c.lattice.d, k.kn, k.ks));
+      const double mass = c.materials.back().density * lattice_constants(c.lattice).volume;
+      if (!(mass > 0) || !std::isfinite(mass))
+        mt.fail("density",
+                fmt::format("a density giving particles a positive finite mass at particle_size = {} "
+                            "(this one gives {:g} kg)",
+                            c.lattice.d, mass));
     }
-    if (c.materials.empty()) throw InputError("materials: expected at least one material table, e.g. [materials.rock]");
+    if (c.materials.empty())
+      throw InputError("materials: expected at least one material table, e.g. [materials.rock]");
   }
   std::set<std::string> material_names;
   for (const auto& [k, v] : material_index) material_names.insert(k);
@@ -304,6 +444,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   {
     auto bodies = root.tables("bodies");
     if (bodies.empty()) throw InputError("missing key 'bodies' (expected at least one [[bodies]] table)");
+    if (bodies.size() > kMaxBodies)
+      throw InputError(fmt::format("bodies: {} bodies; expected at most {}", bodies.size(), kMaxBodies));
     for (auto& b : bodies) {
       Body body;
       body.name = b.string("name", "the body's name");
@@ -312,7 +454,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       const std::string mat = b.string("material", "the name of a [materials.*] table");
       if (!material_index.count(mat)) {
         const std::string near = nearest(mat, material_names);
-        b.fail("material", fmt::format("the name of a material{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+        b.fail("material", fmt::format("the name of a material{}",
+                                       near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
       }
       body.material = material_index[mat];
       auto box = b.table("box");
@@ -320,14 +463,24 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       body.shape.hi = box.vec3("max", "upper corner of the body's box, m");
       for (int k = 0; k < 3; ++k)
         if (!(body.shape.hi[k] - body.shape.lo[k] > 0))
-          box.fail("max", fmt::format("a box of positive size: max[{}] > min[{}] = {}", k, k, body.shape.lo[k]));
+          box.fail("max",
+                   fmt::format("a box of positive size: max[{}] > min[{}] = {}", k, k, body.shape.lo[k]));
+      const double far = std::max(body.shape.lo.cwiseAbs().maxCoeff(), body.shape.hi.cwiseAbs().maxCoeff());
+      if (!(far <= kMaxCoordinateInParticles * c.lattice.d))
+        box.fail(
+            body.shape.lo.cwiseAbs().maxCoeff() == far ? "min" : "max",
+            fmt::format("coordinates within {:g} particle sizes ({:g} m) of the origin (farther, lattice "
+                        "positions lose precision: move the model towards the origin)",
+                        kMaxCoordinateInParticles, kMaxCoordinateInParticles * c.lattice.d));
       box.finish();
       for (auto& h : b.tables("halfspaces")) {
         HalfSpace hs;
         hs.point = h.vec3("point", "a point on the plane, m");
-        const Vec3 n = h.vec3("normal", "outward normal of the plane (the body keeps (x - point).normal <= 0)");
-        if (!(n.norm() > 0)) h.fail("normal", "a non-zero vector");
-        hs.normal = n.normalized();
+        const Vec3 n =
+            h.vec3("normal", "outward normal of the plane (the body keeps (x - point).normal <= 0)");
+        const double largest = n.cwiseAbs().maxCoeff();  // scaled first: the norm of [1e200, 0, 0] overflows
+        if (!(largest > 0)) h.fail("normal", "a non-zero vector");
+        hs.normal = (n / largest).normalized();
         h.finish();
         body.shape.cuts.push_back(hs);
       }
@@ -343,13 +496,18 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       hi = hi.cwiseMax(b.shape.hi);
     }
     std::set<std::string> names;
-    for (auto& j : root.tables("joints")) {
+    auto joint_tables = root.tables("joints");
+    if (joint_tables.size() > kMaxJoints)
+      throw InputError(
+          fmt::format("joints: {} joints; expected at most {}", joint_tables.size(), kMaxJoints));
+    for (auto& j : joint_tables) {
       Joint jt;
       jt.name = j.string("name", "the joint's name");
       if (names.count(jt.name)) j.fail("name", "a name not used by another joint");
       names.insert(jt.name);
-      jt.law = j.choice("law", {"mohr_coulomb", "urd"}, std::string("mohr_coulomb")) == "urd" ? JointLawKind::kURD
-                                                                                            : JointLawKind::kMohrCoulomb;
+      jt.law = j.choice("law", {"mohr_coulomb", "urd"}, std::string("mohr_coulomb")) == "urd"
+                   ? JointLawKind::kURD
+                   : JointLawKind::kMohrCoulomb;
       jt.props = read_joint_properties(j);
       jt.surfaces = read_joint_geometry(j, jt.name, lo, hi, c.base_dir);
       j.finish();
@@ -365,12 +523,15 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   }
 
   if (auto o = root.optional_table("output")) {
-    c.output.history_every = o->integer_or("history_every", 100, integer_at_least(1), "steps between history rows");
-    c.output.snapshot_every = o->integer_or("snapshot_every", 0, integer_at_least(0),
-                                            "steps between VTK frames (0: one frame at the end of each stage)");
+    c.output.history_every =
+        o->integer_or("history_every", 100, integer_at_least(1), "steps between history rows");
+    c.output.snapshot_every =
+        o->integer_or("snapshot_every", 0, integer_at_least(0),
+                      "steps between VTK frames (0: one frame at the end of each stage)");
     c.output.vtk = o->boolean_or("vtk", true);
-    const std::string bonds = o->choice("bonds", {"none", "joints_and_broken", "all"}, std::string("joints_and_broken"));
-    c.output.bonds = bonds == "none" ? OutputSpec::Bonds::kNone
+    const std::string bonds =
+        o->choice("bonds", {"none", "joints_and_broken", "all"}, std::string("joints_and_broken"));
+    c.output.bonds = bonds == "none"  ? OutputSpec::Bonds::kNone
                      : bonds == "all" ? OutputSpec::Bonds::kAll
                                       : OutputSpec::Bonds::kJointsAndBroken;
     std::set<std::string> names;
@@ -404,10 +565,12 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
     st.until_ratio = s.optional_number("until_ratio", in_range(0.0, 1.0, true, true),
                                        "unbalanced-force ratio below which the stage ends");
     if (!st.duration && !st.steps && !st.until_ratio)
-      throw InputError(fmt::format("{}: expected one of 'duration' (s), 'steps' or 'until_ratio' to end the stage",
-                                   s.path()));
-    st.max_steps = s.integer_or("max_steps", 10'000'000, integer_at_least(1), "step limit of a stage ended by until_ratio");
-    st.check_every = s.integer_or("check_every", 10, integer_at_least(1), "steps between unbalanced-force checks");
+      throw InputError(fmt::format(
+          "{}: expected one of 'duration' (s), 'steps' or 'until_ratio' to end the stage", s.path()));
+    st.max_steps = s.integer_or("max_steps", 10'000'000, integer_at_least(1),
+                                "step limit of a stage ended by until_ratio");
+    st.check_every =
+        s.integer_or("check_every", 10, integer_at_least(1), "steps between unbalanced-force checks");
     st.gravity = s.optional_vec3("gravity", "gravitational acceleration in m/s^2, e.g. [0, 0, -9.81]");
     if (s.has("gravity_ramp")) st.gravity_scale = read_time_function(s, "gravity_ramp");
     if (auto d = s.optional_table("damping")) {
@@ -423,7 +586,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
         FixSpec fs;
         fs.selection = read_selection(f, body_names, true);
         fs.mask = read_components(f);
-        fs.velocity = f.optional_vec3("velocity", "prescribed velocity in m/s of the fixed components").value_or(Vec3::Zero());
+        fs.velocity = f.optional_vec3("velocity", "prescribed velocity in m/s of the fixed components")
+                          .value_or(Vec3::Zero());
         fs.scale = read_time_function(f, "time_function");
         f.finish();
         fixes.push_back(fs);
@@ -437,7 +601,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
         pr.selection = read_selection(p, body_names, false);
         if (pr.selection.kind != Selection::Kind::kFace)
           throw InputError(fmt::format("{}: a pressure acts on a 'face' (x-, x+, y-, y+, z-, z+)", p.path()));
-        pr.value = p.number("value", {[](double x) { return std::isfinite(x); }, "a finite number"}, "pressure in Pa (positive pushes into the body)");
+        pr.value = p.number("value", {[](double x) { return std::isfinite(x); }, "a finite number"},
+                            "pressure in Pa (positive pushes into the body)");
         pr.scale = read_time_function(p, "time_function");
         p.finish();
         ps.push_back(pr);
@@ -449,7 +614,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
         mats->mark(name);
         if (!material_index.count(name)) {
           const std::string near = nearest(name, material_names);
-          mats->fail(name, fmt::format("the name of a material{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+          mats->fail(name, fmt::format("the name of a material{}",
+                                       near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
         }
         auto mt = mats->table(name);
         MaterialChange ch;
@@ -474,8 +640,9 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
       };
       ins.stress = sym("stress", true);
       ins.gradient = sym("gradient", false);
-      ins.reference_z = is->number_or("reference_z", 0.0, {[](double x) { return std::isfinite(x); }, "a finite number"},
-                                      "z at which the stress equals 'stress', m");
+      ins.reference_z =
+          is->number_or("reference_z", 0.0, {[](double x) { return std::isfinite(x); }, "a finite number"},
+                        "z at which the stress equals 'stress', m");
       is->finish();
       st.initial_stress = ins;
     }
@@ -486,7 +653,8 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
         jts->mark(name);
         if (!joint_names.count(name)) {
           const std::string near = nearest(name, joint_names);
-          jts->fail(name, fmt::format("the name of a joint{}", near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+          jts->fail(name, fmt::format("the name of a joint{}",
+                                      near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
         }
         auto jt = jts->table(name);
         JointChange ch;
@@ -494,9 +662,11 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
         ch.ks = jt.optional_number("ks", positive(), "joint shear stiffness in Pa/m");
         ch.friction = jt.optional_number("friction", friction_angle(), "friction angle in degrees");
         ch.cohesion = jt.optional_number("cohesion", non_negative(), "cohesion in Pa");
-        ch.tensile_strength = jt.optional_number("tensile_strength", non_negative(), "tensile strength in Pa");
+        ch.tensile_strength =
+            jt.optional_number("tensile_strength", non_negative(), "tensile strength in Pa");
         ch.dilation = jt.optional_number("dilation", friction_angle(), "dilation angle in degrees");
-        ch.dilation_limit = jt.optional_number("dilation_limit", positive(), "shear deformation at which dilation stops, m");
+        ch.dilation_limit =
+            jt.optional_number("dilation_limit", positive(), "shear deformation at which dilation stops, m");
         jt.finish();
         st.joint_changes[name] = ch;
       }
@@ -510,15 +680,24 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   // Refuse models that cannot fit in memory before allocating anything.
   const double n = estimated_particles(c);
   const double bytes = n * bytes_per_particle_estimate();
-  const double limit = 0.8 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
-  if (bytes > limit)
-    throw InputError(fmt::format("lattice.particle_size = {}: the bodies would hold about {:.3g} particles, needing about "
-                                 "{:.3g} GB of memory; this machine has {:.3g} GB (expected a larger particle size or smaller bodies)",
-                                 c.lattice.d, n, bytes / 1e9, limit / 0.8 / 1e9));
+  const double limit =
+      0.8 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  if (!std::isfinite(bytes))
+    throw InputError(
+        fmt::format("lattice.particle_size = {}: the bodies would hold more particles than can be "
+                    "counted (expected a larger particle size or smaller bodies)",
+                    c.lattice.d));
+  if (!(bytes <= limit))
+    throw InputError(fmt::format(
+        "lattice.particle_size = {}: the bodies would hold about {:.3g} particles, needing about "
+        "{:.3g} GB of memory; this machine has {:.3g} GB (expected a larger particle size or smaller bodies)",
+        c.lattice.d, n, bytes / 1e9, limit / 0.8 / 1e9));
   return c;
 }
 
-double bytes_per_particle_estimate() { return 600.0; }
+double bytes_per_particle_estimate() {
+  return 600.0;
+}
 
 double estimated_particles(const CaseSpec& c) {
   const double vol = lattice_constants(c.lattice).volume;

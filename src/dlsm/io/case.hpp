@@ -8,6 +8,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dlsm/model/model.hpp"
@@ -19,11 +20,11 @@ namespace dlsm::io {
 // Which particles a boundary condition, load or monitor applies to.
 struct Selection {
   enum class Kind { kAll, kFace, kRegion } kind = Kind::kAll;
-  int axis = 0;          // face: 0, 1, 2 for x, y, z
-  int side = 0;          // face: -1 (min) or +1 (max)
-  std::string body;      // optional: restrict to one body (its own faces for kFace)
+  int axis = 0;                               // face: 0, 1, 2 for x, y, z
+  int side = 0;                               // face: -1 (min) or +1 (max)
+  std::string body;                           // optional: restrict to one body (its own faces for kFace)
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // region
-  std::string where;     // key path, for messages
+  std::string where;                          // key path, for messages
   std::string describe() const;
 };
 
@@ -93,6 +94,10 @@ struct CaseSpec {
   toml::table input;  // the input after --set overrides, for the resolved copy
   std::filesystem::path base_dir = ".";
 };
+
+// Parses the text of a case as TOML. Throws InputError for a syntax error (naming source, line and column)
+// and for keys or values nested so deeply that parsing them could exhaust the stack.
+toml::table parse_toml(std::string_view text, const std::string& source);
 
 // Reads and validates a case file, applying overrides ("key.path=value") first.
 CaseSpec load_case(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});

@@ -66,11 +66,14 @@ constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
 // Uniform grid over the region where triangles and bonds overlap. Each cell lists, in increasing global
 // order, the triangles whose (padded) bounding box overlaps it and whose (padded) plane passes through it.
 // Any crossing point C of a bond with a triangle lies in a cell that lists the triangle and that the bond's
-// bounding box overlaps, so querying those cells finds every candidate.
+// bounding box overlaps, so querying those cells finds every candidate. C lies on its bond, so the
+// tolerances are carried by the triangle pad (`pad`, which grows with the triangles' size); a bond is
+// queried with its own small pad (`query_pad`): a huge triangle must not make every bond visit every cell.
 class Grid {
  public:
-  Grid(const std::vector<Prepared>& tris, const Vec3& lo, const Vec3& hi, double bond_length, double pad)
-      : lo_(lo), pad_(pad) {
+  Grid(const std::vector<Prepared>& tris, const Vec3& lo, const Vec3& hi, double bond_length, double pad,
+       double query_pad)
+      : lo_(lo), pad_(pad), query_pad_(query_pad) {
     const Vec3 ext = (hi - lo).cwiseMax(Vec3::Constant(1e-300));
     constexpr double kMaxCells = 1 << 21;
     constexpr double kMaxBoxCells = 5e7;  // budget of (triangle bbox x cells) visits when registering
@@ -103,7 +106,8 @@ class Grid {
   // First (lowest id) triangle that cuts bond AB, kNone if none.
   template <class Test>
   std::int32_t first_cut(const Vec3& a, const Vec3& b, Test&& cuts) const {
-    const Vec3 blo = a.cwiseMin(b) - Vec3::Constant(pad_), bhi = a.cwiseMax(b) + Vec3::Constant(pad_);
+    const Vec3 blo = a.cwiseMin(b) - Vec3::Constant(query_pad_);
+    const Vec3 bhi = a.cwiseMax(b) + Vec3::Constant(query_pad_);
     std::array<int, 3> i0{}, i1{};
     if (!cell_range(blo, bhi, i0, i1)) return kNone;
     std::int32_t best = kNone;
@@ -180,6 +184,7 @@ class Grid {
   Vec3 cell_ = Vec3::Ones();
   std::array<int, 3> dims_{1, 1, 1};
   double pad_;
+  double query_pad_;
   std::vector<std::size_t> offsets_;
   std::vector<std::int32_t> ids_;
 };
@@ -259,7 +264,7 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
           }
       }
     } else {
-      // Grid region: triangle bounding box intersected with the bond bounding box, both padded.
+      // Grid region: triangle bounding box intersected with the bond bounding box, each with its pad.
       Vec3 tlo = Vec3::Constant(kInf), thi = Vec3::Constant(-kInf);
       double longest_edge = 0;
       for (const Prepared& t : tris) {
@@ -287,10 +292,11 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
       // outside the triangle. 1e-6 of the relevant lengths is far above both and far below any cell.
       const double scale = std::max(longest_edge + longest_bond, (thi - tlo).norm());
       const double pad = (1e-6 + 10.0 * std::max(zt, at)) * (longest_edge + longest_bond) + 1e-12 * scale;
-      const Vec3 lo = (tlo.cwiseMax(blo) - Vec3::Constant(pad)).eval();
-      const Vec3 hi = (thi.cwiseMin(bhi) + Vec3::Constant(pad)).eval();
+      const double query_pad = 1e-6 * longest_bond + 1e-12 * (bhi - blo).norm();  // rounding only
+      const Vec3 lo = (tlo - Vec3::Constant(pad)).cwiseMax(blo - Vec3::Constant(query_pad)).eval();
+      const Vec3 hi = (thi + Vec3::Constant(pad)).cwiseMin(bhi + Vec3::Constant(query_pad)).eval();
       if (finite_bonds > 0 && (lo.array() <= hi.array()).all()) {
-        const Grid grid(tris, lo, hi, length_sum / static_cast<double>(finite_bonds), pad);
+        const Grid grid(tris, lo, hi, length_sum / static_cast<double>(finite_bonds), pad, query_pad);
 #pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
         for (std::ptrdiff_t e = 0; e < nbi; ++e) {
           const Vec3& a = x0[bi[e]];

@@ -3,7 +3,12 @@
 #include <algorithm>
 #include <bitset>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 #include <nanoflann.hpp>
 #include <tuple>
 
@@ -24,7 +29,9 @@ LatticeConstants lattice_constants(const LatticeSpec& s) {
   return {alpha, 0.5 * a * a * a, a * a, 0.25 * d, d * (1.0 + s.gap_threshold)};
 }
 
-std::string to_string(LatticeType t) { return t == LatticeType::kCubic2 ? "cubic2" : "bcc"; }
+std::string to_string(LatticeType t) {
+  return t == LatticeType::kCubic2 ? "cubic2" : "bcc";
+}
 
 bool BodyShape::contains(const Vec3& x, double tol) const {
   for (int c = 0; c < 3; ++c)
@@ -34,7 +41,8 @@ bool BodyShape::contains(const Vec3& x, double tol) const {
   return true;
 }
 
-std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, const Vec3& lo, const Vec3& hi) {
+std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, const Vec3& lo,
+                                 const Vec3& hi) {
   std::vector<Vec3> pts;
   std::vector<std::pair<double, double>> sublattices;  // (spacing, offset) per sublattice, same per axis
   if (spec.type == LatticeType::kCubic2) {
@@ -52,8 +60,8 @@ std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, co
   range(0, sublattices[0].second, nx0, nx1);
   range(1, sublattices[0].second, ny0, ny1);
   range(2, sublattices[0].second, nz0, nz1);
-  const double est = double(nx1 - nx0 + 2) * double(ny1 - ny0 + 2) * double(nz1 - nz0 + 2) *
-                     double(sublattices.size());
+  const double est =
+      double(nx1 - nx0 + 2) * double(ny1 - ny0 + 2) * double(nz1 - nz0 + 2) * double(sublattices.size());
   if (est > 0) pts.reserve(static_cast<std::size_t>(est));
   // Interleave sublattices layer by layer in z so neighbours stay close in memory.
   for (long k = nz0 - 1; k <= nz1 + 1; ++k)
@@ -77,74 +85,161 @@ namespace {
 struct Cloud {
   const std::vector<Vec3>& pts;
   std::size_t kdtree_get_point_count() const { return pts.size(); }
-  double kdtree_get_pt(std::size_t idx, std::size_t dim) const { return pts[idx][static_cast<Eigen::Index>(dim)]; }
+  double kdtree_get_pt(std::size_t idx, std::size_t dim) const {
+    return pts[idx][static_cast<Eigen::Index>(dim)];
+  }
   template <class BBox>
   bool kdtree_get_bbox(BBox&) const {
     return false;
   }
 };
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::size_t>;
+using Tree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::size_t>;
+
+// Gives the heap's free memory back to the system (the build's large scratch arrays; glibc keeps it
+// otherwise).
+void release_free_memory() {
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
+}
+
+using DirKey = std::tuple<long, long, long>;
+
+// Bonds found for one chunk of consecutive particles: for each particle its count, then the j (> i, sorted)
+// of all its bonds, each with a direction index into the chunk's own table (first-seen order).
+struct BondChunk {
+  std::vector<std::uint32_t> count;    // per particle of the chunk
+  std::vector<Index> j;                // per bond
+  std::vector<std::uint16_t> dir;      // per bond, index into keys/geometry
+  std::vector<DirKey> keys;            // the chunk's distinct directions in first-seen order
+  std::vector<BondGeometry> geometry;  // of the first bond seen with each of them
+  bool too_many_directions = false;    // set instead of throwing inside the parallel region
+};
+
 }  // namespace
 
+// The bonds are found chunk by chunk in parallel into exact-sized flat buffers (no per-particle vectors:
+// those cost ~100 B a particle and fragment the heap), then copied in order into the flat lists. The
+// result (order of the bonds, direction table and its order) is the one of a serial walk over i then j.
 ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d) {
   ContinuumBonds b;
   const std::size_t n = x0.size();
   if (n == 0) return b;
-  Cloud cloud{x0};
-  Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
   const double r2 = bond_radius * bond_radius;
-  std::vector<std::vector<Index>> nbrs(n);
-#pragma omp parallel
+  constexpr std::size_t kChunk = 4096;
+  const std::size_t nchunks = (n + kChunk - 1) / kChunk;
+  std::vector<BondChunk> chunks(nchunks);
+  // Deduplicate directions on a grid of 1e-6 d; a regular lattice has a handful.
+  auto key_of = [d](const Vec3& dx) {
+    return std::make_tuple(std::lround(dx.x() / d * 1e6), std::lround(dx.y() / d * 1e6),
+                           std::lround(dx.z() / d * 1e6));
+  };
   {
-    std::vector<std::pair<std::size_t, double>> found;
-    nanoflann::SearchParams params;
-    params.sorted = false;
-#pragma omp for schedule(dynamic, 1024)
-    for (std::size_t i = 0; i < n; ++i) {
-      found.clear();
-      tree.radiusSearch(x0[i].data(), r2, found, params);
-      auto& list = nbrs[i];
-      for (const auto& [j, dist2] : found)
-        if (j > i && dist2 > 1e-12 * d * d) list.push_back(static_cast<Index>(j));
-      std::sort(list.begin(), list.end());
+    Cloud cloud{x0};
+    Tree tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+    tree.buildIndex();
+#pragma omp parallel
+    {
+      std::vector<std::pair<std::size_t, double>> found;
+      std::vector<Index> js;
+      std::vector<std::uint16_t> dirs;
+      std::map<DirKey, std::uint16_t> local;
+      nanoflann::SearchParams params;
+      params.sorted = false;
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t c = 0; c < nchunks; ++c) {
+        auto& ch = chunks[c];
+        const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
+        ch.count.resize(i1 - i0);
+        js.clear();
+        dirs.clear();
+        local.clear();
+        for (std::size_t i = i0; i < i1; ++i) {
+          found.clear();
+          tree.radiusSearch(x0[i].data(), r2, found, params);
+          const std::size_t first = js.size();
+          for (const auto& [j, dist2] : found)
+            if (j > i && dist2 > 1e-12 * d * d) js.push_back(static_cast<Index>(j));
+          std::sort(js.begin() + static_cast<std::ptrdiff_t>(first), js.end());
+          ch.count[i - i0] = static_cast<std::uint32_t>(js.size() - first);
+          for (std::size_t k = first; k < js.size(); ++k) {
+            const Vec3 dx = x0[static_cast<std::size_t>(js[k])] - x0[i];
+            const auto key = key_of(dx);
+            auto it = local.find(key);
+            if (it == local.end()) {
+              if (ch.keys.size() >= 65535) {
+                ch.too_many_directions = true;
+                dirs.push_back(0);
+                continue;
+              }
+              it = local.emplace(key, static_cast<std::uint16_t>(ch.keys.size())).first;
+              ch.keys.push_back(key);
+              ch.geometry.push_back({dx.normalized(), dx.norm()});
+            }
+            dirs.push_back(it->second);
+          }
+        }
+        ch.j.assign(js.begin(), js.end());
+        ch.dir.assign(dirs.begin(), dirs.end());
+      }
     }
   }
-  // Deduplicate directions on a grid of 1e-6 d; a regular lattice has a handful.
-  std::map<std::tuple<long, long, long>, std::uint16_t> dir_index;
-  std::size_t total = 0;
-  for (const auto& l : nbrs) total += l.size();
-  b.i.reserve(total);
-  b.j.reserve(total);
-  b.dir.reserve(total);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (Index j : nbrs[i]) {
-      const Vec3 dx = x0[static_cast<std::size_t>(j)] - x0[i];
-      const auto key = std::make_tuple(std::lround(dx.x() / d * 1e6), std::lround(dx.y() / d * 1e6),
-                                       std::lround(dx.z() / d * 1e6));
-      auto it = dir_index.find(key);
+  // Global direction table: merging the chunks' tables in chunk order keeps the global first-seen order.
+  std::map<DirKey, std::uint16_t> dir_index;
+  std::vector<std::vector<std::uint16_t>> remap(nchunks);
+  std::vector<std::size_t> offset(nchunks + 1, 0);
+  for (std::size_t c = 0; c < nchunks; ++c) {
+    const auto& ch = chunks[c];
+    DLSM_CHECK(!ch.too_many_directions, "more than 65535 distinct bond directions");
+    for (std::size_t k = 0; k < ch.keys.size(); ++k) {
+      auto it = dir_index.find(ch.keys[k]);
       if (it == dir_index.end()) {
         DLSM_CHECK(b.directions.size() < 65535, "more than 65535 distinct bond directions");
-        it = dir_index.emplace(key, static_cast<std::uint16_t>(b.directions.size())).first;
-        b.directions.push_back({dx.normalized(), dx.norm()});
+        it = dir_index.emplace(ch.keys[k], static_cast<std::uint16_t>(b.directions.size())).first;
+        b.directions.push_back(ch.geometry[k]);
       }
-      b.i.push_back(static_cast<Index>(i));
-      b.j.push_back(j);
-      b.dir.push_back(it->second);
+      remap[c].push_back(it->second);
     }
+    offset[c + 1] = offset[c] + ch.j.size();
   }
-  b.law.assign(b.i.size(), 0);
-  b.state.assign(b.i.size(), kIntact);
-  b.color_begin = {0, b.i.size()};
+  const std::size_t total = offset[nchunks];
+  DLSM_CHECK(total <= static_cast<std::size_t>(std::numeric_limits<Index>::max()),
+             "more bonds than an index holds");
+  b.i.resize(total);
+  b.j.resize(total);
+  b.dir.resize(total);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::size_t c = 0; c < nchunks; ++c) {
+    auto& ch = chunks[c];
+    std::size_t e = offset[c];
+    for (std::size_t k = 0; k < ch.count.size(); ++k)
+      for (std::uint32_t m = 0; m < ch.count[k]; ++m) b.i[e++] = static_cast<Index>(c * kChunk + k);
+    std::copy(ch.j.begin(), ch.j.end(), b.j.begin() + static_cast<std::ptrdiff_t>(offset[c]));
+    for (std::size_t k = 0; k < ch.dir.size(); ++k) b.dir[offset[c] + k] = remap[c][ch.dir[k]];
+    ch = BondChunk{};  // release the chunk's buffers as soon as they are copied
+  }
+  chunks = {};
+  remap = {};
+  // The chunks were allocated by the worker threads in their own malloc arenas, which glibc does not give
+  // back to the system by itself: without this, ~25 B a particle stay resident for the rest of the run.
+  release_free_memory();
+  b.law.assign(total, 0);
+  b.state.assign(total, kIntact);
+  b.color_begin = {0, total};
   return b;
 }
 
-std::vector<std::size_t> color_order(const std::vector<Index>& bi, const std::vector<Index>& bj, Index n_particles,
-                                     std::vector<std::size_t>& begin) {
+namespace {
+
+// Greedy edge colouring: colour[e] is the lowest colour used by no earlier bond of i[e] or j[e]. Returns the
+// number of colours.
+std::size_t greedy_colors(const std::vector<Index>& bi, const std::vector<Index>& bj, Index n_particles,
+                          std::vector<std::uint8_t>& color) {
   constexpr std::size_t kMaxColors = 128;
   std::vector<std::bitset<kMaxColors>> used(static_cast<std::size_t>(n_particles));
   const std::size_t m = bi.size();
-  std::vector<std::uint8_t> color(m);
+  color.resize(m);
   std::size_t ncolors = 0;
   for (std::size_t e = 0; e < m; ++e) {
     auto& ui = used[static_cast<std::size_t>(bi[e])];
@@ -158,24 +253,60 @@ std::vector<std::size_t> color_order(const std::vector<Index>& bi, const std::ve
     color[e] = static_cast<std::uint8_t>(c);
     ncolors = std::max(ncolors, c + 1);
   }
-  // Stable counting sort by colour keeps the input order inside each colour.
+  return ncolors;
+}
+
+// Stable counting sort by colour (keeps the input order inside each colour): order[k] = the bond stored at k.
+template <class Order>
+void counting_order(const std::vector<std::uint8_t>& color, std::size_t ncolors,
+                    std::vector<std::size_t>& begin, std::vector<Order>& order) {
+  const std::size_t m = color.size();
   begin.assign(ncolors + 1, 0);
   for (std::size_t e = 0; e < m; ++e) ++begin[color[e] + 1];
   for (std::size_t c = 0; c < ncolors; ++c) begin[c + 1] += begin[c];
   std::vector<std::size_t> pos(begin.begin(), begin.end() - 1);
-  std::vector<std::size_t> order(m);
-  for (std::size_t e = 0; e < m; ++e) order[pos[color[e]]++] = e;
+  order.resize(m);
+  for (std::size_t e = 0; e < m; ++e) order[pos[color[e]]++] = static_cast<Order>(e);
   if (m == 0) begin = {0, 0};
+}
+
+template <class T>
+void permute(std::vector<T>& arr, const std::vector<std::uint32_t>& order) {
+  std::vector<T> copy(arr.size());
+  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = arr[order[k]];
+  arr = std::move(copy);
+}
+
+}  // namespace
+
+std::vector<std::size_t> color_order(const std::vector<Index>& bi, const std::vector<Index>& bj,
+                                     Index n_particles, std::vector<std::size_t>& begin) {
+  std::vector<std::uint8_t> color;
+  const std::size_t ncolors = greedy_colors(bi, bj, n_particles, color);
+  std::vector<std::size_t> order;
+  counting_order(color, ncolors, begin, order);
   return order;
 }
 
+// As color_order + apply_order, with a 32-bit permutation (bond indices fit an Index): 4 bytes a bond
+// less at the peak of the model build. (Permuting in place along the cycles would save the copy of one
+// array more, but its random access over all arrays at once is ~5x slower.)
 void color_bonds(ContinuumBonds& b, Index n_particles) {
-  const auto order = color_order(b.i, b.j, n_particles, b.color_begin);
-  apply_order(b.i, order);
-  apply_order(b.j, order);
-  apply_order(b.dir, order);
-  apply_order(b.law, order);
-  apply_order(b.state, order);
+  DLSM_CHECK(b.size() <= std::numeric_limits<std::uint32_t>::max(),
+             "more bonds than a 32-bit permutation holds");
+  std::vector<std::uint32_t> order;
+  {
+    std::vector<std::uint8_t> color;
+    const std::size_t ncolors = greedy_colors(b.i, b.j, n_particles, color);
+    counting_order(color, ncolors, b.color_begin, order);
+  }
+  permute(b.i, order);
+  permute(b.j, order);
+  permute(b.dir, order);
+  permute(b.law, order);
+  permute(b.state, order);
+  order = {};
+  release_free_memory();
 }
 
 }  // namespace dlsm

@@ -24,7 +24,8 @@ void Model::update_materials() {
   }
   auto& p = particles;
   for (Index i = 0; i < p.size(); ++i) {
-    const auto& mat = materials[static_cast<std::size_t>(bodies[p.body[static_cast<std::size_t>(i)]].material)];
+    const auto& mat =
+        materials[static_cast<std::size_t>(bodies[p.body[static_cast<std::size_t>(i)]].material)];
     p.mass[static_cast<std::size_t>(i)] = mat.density * p.volume[static_cast<std::size_t>(i)];
   }
 }
@@ -96,15 +97,20 @@ void cut_joints(Model& m) {
   for (const auto& jt : m.joints) {
     if (jt.bonds_cut == 0)
       throw InputError(fmt::format(
-          "joint '{}' cuts no bond: none of its {} triangles crosses a bond between two particles (expected a "
+          "joint '{}' cuts no bond: none of its {} triangles crosses a bond between two particles (expected "
+          "a "
           "surface that passes between particle centres inside the model, box [{}, {}, {}]-[{}, {}, {}])",
-          jt.name, jt.triangles, m.box_lo.x(), m.box_lo.y(), m.box_lo.z(), m.box_hi.x(), m.box_hi.y(), m.box_hi.z()));
+          jt.name, jt.triangles, m.box_lo.x(), m.box_lo.y(), m.box_lo.z(), m.box_hi.x(), m.box_hi.y(),
+          m.box_hi.z()));
     if (jt.triangles_without_bonds > 0)
-      log::warn("joint '{}': {} of its {} triangles cut no bond (outside the model, or finer than the particle "
-                "size); their area is not represented",
-                jt.name, jt.triangles_without_bonds, jt.triangles);
-    log::info("joint '{}': {} triangles, {} bonds cut, represented area {:.6g} m^2 (area inside the model {:.6g} m^2)",
-              jt.name, jt.triangles, jt.bonds_cut, jt.represented_area, jt.area_in_model);
+      log::warn(
+          "joint '{}': {} of its {} triangles cut no bond (outside the model, or finer than the particle "
+          "size); their area is not represented",
+          jt.name, jt.triangles_without_bonds, jt.triangles);
+    log::info(
+        "joint '{}': {} triangles, {} bonds cut, represented area {:.6g} m^2 (area inside the model {:.6g} "
+        "m^2)",
+        jt.name, jt.triangles, jt.bonds_cut, jt.represented_area, jt.area_in_model);
   }
 }
 
@@ -130,7 +136,9 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   m.materials = std::move(materials);
   m.bodies = std::move(bodies);
   DLSM_CHECK(!m.bodies.empty(), "model without bodies");
-  DLSM_CHECK(m.bodies.size() < 65535, "too many bodies");
+  if (m.bodies.size() >= 65535)
+    throw InputError(
+        fmt::format("{} bodies: expected at most 65534 (body indices are 16-bit)", m.bodies.size()));
 
   Vec3 lo = m.bodies[0].shape.lo, hi = m.bodies[0].shape.hi;
   for (const auto& b : m.bodies) {
@@ -140,7 +148,9 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   m.box_lo = lo;
   m.box_hi = hi;
   m.joints = std::move(joints);
-  DLSM_CHECK(m.joints.size() < 65535, "too many joints");
+  if (m.joints.size() >= 65535)
+    throw InputError(
+        fmt::format("{} joints: expected at most 65534 (joint indices are 16-bit)", m.joints.size()));
   // One lattice for the whole model, anchored at the lower corner of the union of the bodies' boxes,
   // so touching bodies share lattice planes.
   const auto pts = lattice_points(lattice, lo, lo, hi);
@@ -172,11 +182,12 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   for (const auto& b : m.bodies)
     if (b.count == 0)
       throw InputError(fmt::format(
-          "body '{}' contains no particles: its shape (box [{}, {}, {}]-[{}, {}, {}] with {} half-space cuts) "
+          "body '{}' contains no particles: its shape (box [{}, {}, {}]-[{}, {}, {}] with {} half-space "
+          "cuts) "
           "holds no lattice point of particle size {} (expected a body larger than the particle size, "
           "not hidden behind an earlier body)",
-          b.name, b.shape.lo.x(), b.shape.lo.y(), b.shape.lo.z(), b.shape.hi.x(), b.shape.hi.y(), b.shape.hi.z(),
-          b.shape.cuts.size(), lattice.d));
+          b.name, b.shape.lo.x(), b.shape.lo.y(), b.shape.lo.z(), b.shape.hi.x(), b.shape.hi.y(),
+          b.shape.hi.z(), b.shape.cuts.size(), lattice.d));
 
   auto& p = m.particles;
   p.resize(static_cast<Index>(x0.size()));
@@ -202,7 +213,11 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
     if (a > c) std::swap(a, c);
     auto it = law_of.find({a, c});
     if (it == law_of.end()) {
-      DLSM_CHECK(law_of.size() < 255, "too many material pairs");
+      if (law_of.size() >= 255)
+        throw InputError(
+            fmt::format("the bodies bond {} or more pairs of materials (a pair for each two materials "
+                        "in contact); expected at most 254 (use fewer materials)",
+                        law_of.size() + 1));
       it = law_of.emplace(std::make_pair(a, c), static_cast<std::uint8_t>(m.law_pairs.size())).first;
       m.law_pairs.emplace_back(a, c);
     }

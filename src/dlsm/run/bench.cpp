@@ -24,11 +24,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
-// A "Vm...:  1234 kB" line of /proc/self/status, in bytes; -1 if absent.
-long long proc_status_bytes(const char* key) {
-  std::ifstream is("/proc/self/status");
+// A "Key:  1234 kB" line of a /proc file, in bytes; -1 if absent.
+long long proc_kb_line(const char* file, const char* key) {
+  std::ifstream is(file);
   std::string line;
   const std::string prefix = std::string(key) + ":";
   while (std::getline(is, line)) {
@@ -39,6 +41,13 @@ long long proc_status_bytes(const char* key) {
     return kb >= 0 ? kb * 1024 : -1;
   }
   return -1;
+}
+
+long long proc_status_bytes(const char* key) {
+  return proc_kb_line("/proc/self/status", key);
+}
+long long meminfo_bytes(const char* key) {
+  return proc_kb_line("/proc/meminfo", key);
 }
 
 Model build_block(const BenchOptions& o, int& planes) {
@@ -74,9 +83,10 @@ Model build_block(const BenchOptions& o, int& planes) {
     }
     planes = static_cast<int>(jt.surfaces.size());
     if (planes == 0)
-      throw InputError(fmt::format("--joints {}: the joint set has no plane inside the block of side {} m "
-                                   "(expected a spacing smaller than the block)",
-                                   o.joint_spacing, side));
+      throw InputError(
+          fmt::format("--joints {}: the joint set has no plane inside the block of side {} m "
+                      "(expected a spacing smaller than the block)",
+                      o.joint_spacing, side));
     joints.push_back(std::move(jt));
   }
   return build_model(lattice, {rock}, {block}, std::move(joints));
@@ -95,7 +105,9 @@ void reset(Model& m, const std::vector<Vec3>& v0) {
 
 }  // namespace
 
-long long current_rss_bytes() { return proc_status_bytes("VmRSS"); }
+long long current_rss_bytes() {
+  return proc_status_bytes("VmRSS");
+}
 
 long long peak_rss_bytes() {
   const long long hwm = proc_status_bytes("VmHWM");
@@ -106,14 +118,27 @@ long long peak_rss_bytes() {
 }
 
 std::vector<BenchRecord> run_bench(const BenchOptions& o) {
-  if (o.n < 2 || o.n > 2000) throw InputError(fmt::format("--n {}: expected particles per side in [2, 2000]", o.n));
+  if (o.n < 2 || o.n > 1000)
+    throw InputError(fmt::format("--n {}: expected particles per side in [2, 1000]", o.n));
   if (o.steps < 1) throw InputError(fmt::format("--steps {}: expected a positive number of steps", o.steps));
-  if (o.repeat < 1) throw InputError(fmt::format("--repeat {}: expected a positive number of runs", o.repeat));
+  if (o.repeat < 1)
+    throw InputError(fmt::format("--repeat {}: expected a positive number of runs", o.repeat));
   if (o.threads.empty()) throw InputError("--threads: expected a list of thread counts, e.g. 1,2");
   for (int t : o.threads)
-    if (t < 1 || t > 4096) throw InputError(fmt::format("--threads: {} is not a thread count (expected 1 or more)", t));
+    if (t < 1 || t > 4096)
+      throw InputError(fmt::format("--threads: {} is not a thread count (expected 1 or more)", t));
   if (!(o.joint_spacing >= 0) || !std::isfinite(o.joint_spacing))
     throw InputError(fmt::format("--joints {}: expected a positive joint spacing in m", o.joint_spacing));
+
+  // Refuse a model that cannot fit rather than be killed by the OOM killer (~520 B a particle at the peak
+  // of the build, docs/PERFORMANCE.md; a joint set adds more).
+  const double need = 550.0 * double(o.n) * double(o.n) * double(o.n);
+  const long long avail = meminfo_bytes("MemAvailable");
+  if (avail > 0 && need > double(avail))
+    throw InputError(
+        fmt::format("--n {}: {} particles need about {:.1f} GB at the peak of the model build, but only "
+                    "{:.1f} GB of memory is available",
+                    o.n, static_cast<long long>(o.n) * o.n * o.n, need / 1e9, double(avail) / 1e9));
 
   const auto t_build = Clock::now();
   int planes = 0;
@@ -122,8 +147,9 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
   const long long rss_build = current_rss_bytes();
   const auto np = static_cast<std::size_t>(m.particles.size());
   const double dt = stable_time_step(m, 0.5);
-  log::info("bench: {} particles, {} continuum bonds, {} joint bonds ({} planes), built in {:.2f} s, dt {:.4g} s", np,
-            m.bonds.size(), m.joint_mc.size(), planes, build_seconds, dt);
+  log::info(
+      "bench: {} particles, {} continuum bonds, {} joint bonds ({} planes), built in {:.2f} s, dt {:.4g} s",
+      np, m.bonds.size(), m.joint_mc.size(), planes, build_seconds, dt);
 
   std::vector<Vec3> v0(np);
   std::mt19937_64 rng(o.seed);
@@ -213,11 +239,13 @@ std::string format_report(const std::vector<BenchRecord>& records) {
   s += fmt::format("{:>7} {:>10} {:>12} {:>18} {:>16} {:>11} {:>14}\n", "threads", "wall [s]", "step [ms]",
                    "particle-steps/s", "bond-steps/s", "peak [MB]", "peak [B/part]");
   for (const auto& r : records)
-    s += fmt::format("{:>7} {:>10.4f} {:>12.4f} {:>18.4e} {:>16.4e} {:>11.1f} {:>14.1f}\n", r.threads, r.seconds,
-                     1e3 * r.seconds_per_step, r.particle_steps_per_second, r.bond_steps_per_second,
-                     double(r.peak_rss_bytes) / 1048576.0, r.peak_bytes_per_particle);
-  s += fmt::format("peak memory includes the model build (resident after the build: {:.1f} MB, {:.1f} B/particle)\n",
-                   double(f.rss_after_build_bytes) / 1048576.0, double(f.rss_after_build_bytes) / double(f.particles));
+    s +=
+        fmt::format("{:>7} {:>10.4f} {:>12.4f} {:>18.4e} {:>16.4e} {:>11.1f} {:>14.1f}\n", r.threads,
+                    r.seconds, 1e3 * r.seconds_per_step, r.particle_steps_per_second, r.bond_steps_per_second,
+                    double(r.peak_rss_bytes) / 1048576.0, r.peak_bytes_per_particle);
+  s += fmt::format(
+      "peak memory includes the model build (resident after the build: {:.1f} MB, {:.1f} B/particle)\n",
+      double(f.rss_after_build_bytes) / 1048576.0, double(f.rss_after_build_bytes) / double(f.particles));
   return s;
 }
 

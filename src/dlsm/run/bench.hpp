@@ -17,9 +17,9 @@ struct BenchOptions {
   int n = 40;                      // particles per side: n^3 particles
   int steps = 200;                 // timed steps (after one warm-up step)
   std::vector<int> threads{1, 2};  // one record per thread count (omp_set_num_threads)
-  double joint_spacing = 0;        // > 0: cut the block by a joint set (dip 60, dip direction 30) of this spacing
-  int repeat = 1;                  // timed runs per thread count (state reset between them); the best is reported
-  std::uint64_t seed = 42;         // initial velocities: uniform in [-1e-3, 1e-3] m/s per component
+  double joint_spacing = 0;  // > 0: cut the block by a joint set (dip 60, dip direction 30) of this spacing
+  int repeat = 1;            // timed runs per thread count (state reset between them); the best is reported
+  std::uint64_t seed = 42;   // initial velocities: uniform in [-1e-3, 1e-3] m/s per component
 };
 
 struct BenchRecord {
@@ -27,10 +27,10 @@ struct BenchRecord {
   long long particles = 0;
   long long continuum_bonds = 0;
   long long joint_bonds = 0;
-  long long bonds = 0;       // continuum + joint
-  int joint_planes = 0;      // planes of the joint set (0: no joints)
-  int steps = 0;             // timed steps
-  int threads = 0;           // omp_get_max_threads() during the run
+  long long bonds = 0;   // continuum + joint
+  int joint_planes = 0;  // planes of the joint set (0: no joints)
+  int steps = 0;         // timed steps
+  int threads = 0;       // omp_get_max_threads() during the run
   int repeat = 0;
   double dt = 0;             // time step, s
   double build_seconds = 0;  // build_model wall time (once, shared by all records)
@@ -38,7 +38,7 @@ struct BenchRecord {
   double seconds_per_step = 0;
   double particle_steps_per_second = 0;
   double bond_steps_per_second = 0;
-  double kinetic_energy = 0;  // after the timed steps: identical for every thread count (bitwise)
+  double kinetic_energy = 0;            // after the timed steps: identical for every thread count (bitwise)
   long long rss_after_build_bytes = 0;  // resident set right after the model build
   long long peak_rss_bytes = 0;         // peak resident set of the process so far (includes the build)
   double peak_bytes_per_particle = 0;
