@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (Debian packages), builds with warnings as errors, and runs the test suite; then runs the fast tests
 # again under AddressSanitizer + UndefinedBehaviorSanitizer (preset asan) and each fuzzer for FUZZ_SECONDS
-# seconds (default 30, see scripts/fuzz.sh).
+# seconds (default 60, see scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -16,5 +16,5 @@ cmake --build --preset asan -j "$(nproc)"
 ctest --preset asan -j "$(nproc)"
 echo "test.sh: asan build and tests took $((SECONDS - start)) s"
 start=$SECONDS
-FUZZ_SECONDS="${FUZZ_SECONDS:-30}" ./scripts/fuzz.sh
+FUZZ_SECONDS="${FUZZ_SECONDS:-60}" ./scripts/fuzz.sh
 echo "test.sh: fuzz build and runs took $((SECONDS - start)) s"
