@@ -256,5 +256,28 @@ TEST(Refine, KeepsAreaAndOrientation) {
   EXPECT_THROW(refine(tris, 1e-6), std::invalid_argument);
 }
 
+// A horizontal unit square (z = 0.5 section of the unit box) clipped by x + y <= 1, then also by x <= 0.5:
+// the areas are those of the triangle (1/2) and of the trapezoid int_0^0.5 (1 - x) dx = 3/8.
+TEST(ClipByHalfspaces, KeepsThePartInsideAndTheOrientation) {
+  const auto square = plane_in_box(0.0, 0.0, Vec3(0.5, 0.5, 0.5), Vec3(0, 0, 0), Vec3(1, 1, 1));
+  ASSERT_NEAR(total_area(square), 1.0, 1e-12);
+  const ClipPlane diagonal{Vec3(1, 0, 0), Vec3(1, 1, 0)};  // not unit: normalised inside
+  const auto tri = clip_by_halfspaces(square, {diagonal});
+  EXPECT_NEAR(total_area(tri), 0.5, 1e-12);
+  expect_oriented(tri, Vec3::UnitZ());
+  const auto trap = clip_by_halfspaces(square, {diagonal, {Vec3(0.5, 0, 0), Vec3(2, 0, 0)}});
+  EXPECT_NEAR(total_area(trap), 0.375, 1e-12);
+  expect_oriented(trap, Vec3::UnitZ());
+  for (const Triangle& t : trap)
+    for (const Vec3& p : {t.a, t.b, t.c}) {
+      EXPECT_LE(p.x() + p.y(), 1.0 + 1e-12) << p.transpose();
+      EXPECT_LE(p.x(), 0.5 + 1e-12) << p.transpose();
+    }
+  // Nothing clipped: the triangles are returned as they are; everything clipped: none.
+  EXPECT_EQ(clip_by_halfspaces(square, {{Vec3(2, 0, 0), Vec3(1, 0, 0)}}).size(), square.size());
+  EXPECT_TRUE(clip_by_halfspaces(square, {{Vec3(-1, 0, 0), Vec3(1, 0, 0)}}).empty());
+  EXPECT_THROW(clip_by_halfspaces(square, {{Vec3(0, 0, 0), Vec3(0, 0, 0)}}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace dlsm::joints

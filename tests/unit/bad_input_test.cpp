@@ -113,6 +113,11 @@ INSTANTIATE_TEST_SUITE_P(
                   "= [10.2, 0.2, 0.2] }\n",
               "",
               {"body 'sliver' contains no particles"}},
+        Probe{"joint_set_unknown_body",
+              V + "\n[[joints]]\nname = \"set\"\nkn = 1e9\nks = 1e9\nfriction = 30.0\nset = { dip = 80.0, "
+                  "dip_direction = 270.0, point = [2.0, 2.0, 2.0], spacing = 1.0, body = \"blok\" }\n",
+              "",
+              {"joints[0].set.body = \"blok\"", "the name of a body", "did you mean \"block\""}},
         Probe{"unknown_material",
               replace(V, "material = \"rock\"", "material = \"rok\""),
               "",

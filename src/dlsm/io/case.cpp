@@ -198,8 +198,9 @@ JointProperties read_joint_properties(TableReader& r) {
 }
 
 // The surfaces of one [[joints]] entry: exactly one geometry key.
-std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std::string& name, const Vec3& lo,
-                                                      const Vec3& hi, const std::filesystem::path& base_dir) {
+std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std::string& name, Vec3 lo,
+                                                      Vec3 hi, const std::vector<Body>& bodies,
+                                                      const std::filesystem::path& base_dir) {
   const char* kinds[] = {"plane", "disc", "polygon", "set", "mesh"};
   std::string kind;
   int found = 0;
@@ -219,11 +220,35 @@ std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std:
                   "dip direction in degrees clockwise from North (+y)");
     point = g.vec3(point_key, "a point on the joint, m");
   };
+  // `body` (plane and set only): the planes are clipped by that body's box and half-spaces instead of the
+  // model's box, so that a joint lies only inside one (convex) body and its area counts only there.
+  std::vector<joints::ClipPlane> clip;
+  if ((kind == "plane" || kind == "set") && g.has("body")) {
+    const std::string body = g.string("body", "the name of a [[bodies]] entry the joint is clipped to");
+    const Body* found_body = nullptr;
+    std::set<std::string> names;
+    for (const auto& b : bodies) {
+      names.insert(b.name);
+      if (b.name == body) found_body = &b;
+    }
+    if (!found_body) {
+      const std::string near = nearest(body, names);
+      g.fail("body", fmt::format("the name of a body{}",
+                                 near.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", near)));
+    }
+    lo = found_body->shape.lo;
+    hi = found_body->shape.hi;
+    for (const auto& h : found_body->shape.cuts) clip.push_back({h.point, h.normal});
+  }
+  auto clipped = [&](std::vector<joints::Triangle> tris) {
+    return clip.empty() ? tris : joints::clip_by_halfspaces(tris, clip);
+  };
   double dip = 0, dd = 0;
   Vec3 point = Vec3::Zero();
   if (kind == "plane") {
     orientation(dip, dd, point, "point");
-    out.push_back({name, joint_geometry(g, [&] { return joints::plane_in_box(dip, dd, point, lo, hi); })});
+    out.push_back(
+        {name, joint_geometry(g, [&] { return clipped(joints::plane_in_box(dip, dd, point, lo, hi)); })});
   } else if (kind == "disc") {
     orientation(dip, dd, point, "centre");
     const double radius = g.number("radius", positive(), "disc radius, m");
@@ -255,7 +280,17 @@ std::vector<joints::JointSurface> read_joint_geometry(TableReader& r, const std:
              fmt::format("a spacing giving at most {} planes across the model's box ({} m along the "
                          "set's normal; this spacing gives about {:.3g})",
                          kMaxSetPlanes, across, across / spacing));
-    out = joint_geometry(g, [&] { return joints::joint_set(name, dip, dd, point, spacing, lo, hi, opt); });
+    out = joint_geometry(g, [&] {
+      auto planes = joints::joint_set(name, dip, dd, point, spacing, lo, hi, opt);
+      if (clip.empty()) return planes;
+      // Planes of the set that miss the body's cuts are dropped; the others keep their names.
+      std::vector<joints::JointSurface> kept;
+      for (auto& s : planes) {
+        s.triangles = clipped(std::move(s.triangles));
+        if (!s.triangles.empty()) kept.push_back(std::move(s));
+      }
+      return kept;
+    });
   } else {
     std::filesystem::path file = g.string("file", "path of an STL or OBJ file, relative to the case file");
     if (file.is_relative()) file = base_dir / file;
@@ -509,7 +544,7 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
                    ? JointLawKind::kURD
                    : JointLawKind::kMohrCoulomb;
       jt.props = read_joint_properties(j);
-      jt.surfaces = read_joint_geometry(j, jt.name, lo, hi, c.base_dir);
+      jt.surfaces = read_joint_geometry(j, jt.name, lo, hi, c.bodies, c.base_dir);
       j.finish();
       c.joints.push_back(std::move(jt));
     }

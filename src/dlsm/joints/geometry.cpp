@@ -342,6 +342,53 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
   return out;
 }
 
+std::vector<Triangle> clip_by_halfspaces(const std::vector<Triangle>& tris,
+                                         const std::vector<ClipPlane>& planes) {
+  std::vector<ClipPlane> unit;
+  for (const ClipPlane& c : planes) {
+    const double largest = c.normal.cwiseAbs().maxCoeff();
+    if (!finite(c.point) || !finite(c.normal) || !(largest > 0))
+      throw std::invalid_argument(
+          "clip_by_halfspaces: a clipping plane needs a finite point and a non-zero normal");
+    unit.push_back({c.point, (c.normal / largest).normalized()});
+  }
+  std::vector<Triangle> out;
+  Polygon poly, next;
+  for (const Triangle& t : tris) {
+    poly = {t.a, t.b, t.c};
+    const double size = std::max({(t.b - t.a).norm(), (t.c - t.b).norm(), (t.a - t.c).norm()});
+    bool clipped = false;
+    for (const ClipPlane& c : unit) {
+      if (poly.empty()) break;
+      next.clear();
+      const std::size_t n = poly.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        const Vec3& prev = poly[(i + n - 1) % n];
+        const Vec3& cur = poly[i];
+        const double sp = -c.normal.dot(prev - c.point);  // inside iff >= 0
+        const double sc = -c.normal.dot(cur - c.point);
+        if ((sc >= 0) != (sp >= 0)) {
+          next.push_back(prev + (cur - prev) * (sp / (sp - sc)));
+          clipped = true;
+        }
+        if (sc >= 0)
+          next.push_back(cur);
+        else
+          clipped = true;
+      }
+      poly.swap(next);
+    }
+    if (!clipped) {
+      out.push_back(t);
+      continue;
+    }
+    remove_duplicates(poly, 1e-12 * size);
+    if (poly.size() >= 3) triangulate_convex(poly, vertex_centroid(poly), out);
+  }
+  drop_degenerate(out);
+  return out;
+}
+
 std::vector<Triangle> refine(const std::vector<Triangle>& tris, double max_edge) {
   if (!(max_edge > 0) || !std::isfinite(max_edge))
     throw std::invalid_argument(

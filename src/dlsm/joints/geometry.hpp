@@ -81,6 +81,20 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
                                     const Vec3& point, double spacing, const Vec3& lo, const Vec3& hi,
                                     const JointSetOptions& options = {});
 
+// A clipping half-space: the points x with (x - point) . normal <= 0 are kept (the normal points out).
+struct ClipPlane {
+  Vec3 point;
+  Vec3 normal;
+};
+
+// Clips every triangle by the intersection of the half-spaces (Sutherland-Hodgman, each triangle on its own)
+// and fan-triangulates what is left, keeping the orientation; degenerate pieces are dropped. Restricts a
+// joint to a convex region (a body's box and cuts), so that its area, and the representative areas A^D of
+// the bonds it cuts (Eq. 23), hold only its part inside that region. Throws std::invalid_argument for a
+// normal that is zero or not finite.
+std::vector<Triangle> clip_by_halfspaces(const std::vector<Triangle>& tris,
+                                         const std::vector<ClipPlane>& planes);
+
 // Splits every triangle uniformly into m^2 similar triangles, m = ceil(longest edge / max_edge), so that no
 // edge is longer than max_edge; orientation is kept. Gives a large or irregular joint a finer mesh. Throws
 // std::invalid_argument if max_edge <= 0 or the result would exceed 10^7 triangles.
