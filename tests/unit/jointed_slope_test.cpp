@@ -67,7 +67,7 @@ Csv read_csv(const std::filesystem::path& file) {
 TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) {
   const auto dir = temp_dir("jointed_slope");
   std::ostringstream args;
-  args << "run " << example("jointed_slope/jointed_slope.toml") << " -q --threads 2 --out '" << dir.string()
+  args << "run " << example("jointed_slope/jointed_slope.toml") << " -q --threads 1 --out '" << dir.string()
        << "' --set lattice.particle_size=0.005 --set materials.rock.un_star=4.5e-7"
        << " --set 'bodies.0.box.max=[0.65,0.01,0.06]' --set 'bodies.1.box.max=[0.65,0.01,0.39]'"
        << " --set stages.0.duration=0.016 --set stages.0.gravity_ramp.duration=0.016"
