@@ -1,10 +1,12 @@
-// Lattice generation, bond topology and colouring.
+// Lattice generation, bond topology and slab partition.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <set>
 
 #include "dlsm/core/error.hpp"
+#include "dlsm/joints/geometry.hpp"
 #include "dlsm/physics/stiffness.hpp"
 #include "test_support.hpp"
 
@@ -71,20 +73,59 @@ TEST(Lattice, BccBondsNearestAndSecondNeighbours) {
   EXPECT_EQ(max_count, 14);  // 8 nearest + 6 second neighbours
 }
 
-TEST(Lattice, ColouringSeparatesBondsSharingAParticle) {
-  const Model m = testing::make_block({6, 5, 4}, 1.0, 1e9, 0.2);
-  const auto& b = m.bonds;
-  ASSERT_GE(b.colors(), 18u);  // a particle with 18 bonds needs 18 colours
-  std::size_t total = 0;
-  for (std::size_t c = 0; c < b.colors(); ++c) {
-    std::set<Index> seen;
-    for (std::size_t e = b.color_begin[c]; e < b.color_begin[c + 1]; ++e) {
-      EXPECT_TRUE(seen.insert(b.i[e]).second);
-      EXPECT_TRUE(seen.insert(b.j[e]).second);
+// The race-free scatter needs: every bond in exactly one slab, and no particle touched by the bonds of two
+// different slabs of one parity.
+template <class Bonds>
+void expect_valid_slabs(const Bonds& b, std::size_t n_particles) {
+  const auto& sl = b.slabs;
+  ASSERT_EQ(sl.begin.front(), 0u);
+  ASSERT_EQ(sl.begin.back(), b.size());
+  EXPECT_GE(sl.count() * sl.width, n_particles);
+  std::vector<std::array<long, 2>> owner(n_particles, {-1, -1});
+  for (std::size_t s = 0; s < sl.count(); ++s) {
+    ASSERT_LE(sl.begin[s], sl.begin[s + 1]);
+    for (std::size_t e = sl.begin[s]; e < sl.begin[s + 1]; ++e) {
+      const auto lo = static_cast<std::size_t>(std::min(b.i[e], b.j[e]));
+      const auto hi = static_cast<std::size_t>(std::max(b.i[e], b.j[e]));
+      EXPECT_EQ(lo / sl.width, s);
+      EXPECT_LT(hi / sl.width, s + 2);
+      for (std::size_t k : {lo, hi}) {
+        long& o = owner[k][s % 2];
+        EXPECT_TRUE(o < 0 || o == static_cast<long>(s))
+            << "particle " << k << " in slabs " << o << " and " << s;
+        o = static_cast<long>(s);
+      }
     }
-    total += b.color_begin[c + 1] - b.color_begin[c];
   }
-  EXPECT_EQ(total, b.size());
+}
+
+TEST(Lattice, SlabsSeparateBondsOfOneParity) {
+  // 20 x 12 x 14 = 3360 particles: the widest bond (edge bond (0, 1, 1)) spans 20 * 12 + 20 = 260 indices,
+  // so 13 slabs.
+  const Model m = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
+  EXPECT_EQ(m.bonds.slabs.width, 260u);
+  EXPECT_EQ(m.bonds.slabs.count(), 13u);
+  expect_valid_slabs(m.bonds, static_cast<std::size_t>(m.particles.size()));
+
+  // With a joint set: the kept continuum bonds and the joint bonds are partitioned separately.
+  LatticeSpec lat;
+  Material rock;
+  rock.name = "rock";
+  rock.E = 1e9;
+  rock.nu = 0.2;
+  rock.density = 2450;
+  Body block;
+  block.name = "block";
+  block.shape.lo = Vec3::Zero();
+  block.shape.hi = Vec3(20, 12, 14);
+  Joint jt;
+  jt.name = "set";
+  jt.props.kn = jt.props.ks = 1e9;
+  jt.surfaces = joints::joint_set("set", 60.0, 30.0, Vec3(10, 6, 7), 4.0, block.shape.lo, block.shape.hi);
+  const Model mj = build_model(lat, {rock}, {block}, {jt});
+  ASSERT_GT(mj.joint_mc.size(), 0u);
+  expect_valid_slabs(mj.bonds, static_cast<std::size_t>(mj.particles.size()));
+  expect_valid_slabs(mj.joint_mc, static_cast<std::size_t>(mj.particles.size()));
 }
 
 TEST(Stiffness, DesignNotesConventionGivesIsotropicCubicConstants) {

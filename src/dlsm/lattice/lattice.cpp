@@ -1,7 +1,6 @@
 #include "dlsm/lattice/lattice.hpp"
 
 #include <algorithm>
-#include <bitset>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -226,85 +225,53 @@ ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, d
   release_free_memory();
   b.law.assign(total, 0);
   b.state.assign(total, kIntact);
-  b.color_begin = {0, total};
   return b;
 }
 
-namespace {
-
-// Greedy edge colouring: colour[e] is the lowest colour used by no earlier bond of i[e] or j[e]. Returns the
-// number of colours.
-std::size_t greedy_colors(const std::vector<Index>& bi, const std::vector<Index>& bj, Index n_particles,
-                          std::vector<std::uint8_t>& color) {
-  constexpr std::size_t kMaxColors = 128;
-  std::vector<std::bitset<kMaxColors>> used(static_cast<std::size_t>(n_particles));
+BondSlabs slab_partition(const std::vector<Index>& bi, const std::vector<Index>& bj, Index n_particles,
+                         std::vector<std::uint32_t>& order) {
   const std::size_t m = bi.size();
-  color.resize(m);
-  std::size_t ncolors = 0;
+  DLSM_CHECK(m <= std::numeric_limits<std::uint32_t>::max(), "more bonds than a 32-bit permutation holds");
+  const auto n = static_cast<std::size_t>(n_particles);
+  std::size_t width = kMinSlabWidth;
   for (std::size_t e = 0; e < m; ++e) {
-    auto& ui = used[static_cast<std::size_t>(bi[e])];
-    auto& uj = used[static_cast<std::size_t>(bj[e])];
-    const auto both = ui | uj;
-    std::size_t c = 0;
-    while (c < kMaxColors && both.test(c)) ++c;
-    DLSM_CHECK(c < kMaxColors, "bond colouring needs more than 128 colours (a particle has > 64 bonds)");
-    ui.set(c);
-    uj.set(c);
-    color[e] = static_cast<std::uint8_t>(c);
-    ncolors = std::max(ncolors, c + 1);
+    const auto a = static_cast<std::size_t>(std::min(bi[e], bj[e]));
+    const auto c = static_cast<std::size_t>(std::max(bi[e], bj[e]));
+    DLSM_CHECK(c < n, "bond to a particle index beyond the particle count");
+    width = std::max(width, c - a);
   }
-  return ncolors;
+  BondSlabs sl;
+  sl.width = width;
+  const std::size_t nslabs = std::max<std::size_t>(1, (n + width - 1) / width);
+  sl.begin.assign(nslabs + 1, 0);
+  bool sorted = true;
+  std::size_t prev = 0;
+  for (std::size_t e = 0; e < m; ++e) {
+    const std::size_t s = static_cast<std::size_t>(std::min(bi[e], bj[e])) / width;
+    sorted = sorted && s >= prev;
+    prev = s;
+    ++sl.begin[s + 1];
+  }
+  for (std::size_t s = 0; s < nslabs; ++s) sl.begin[s + 1] += sl.begin[s];
+  order.clear();
+  if (!sorted) {  // stable counting sort by slab
+    std::vector<std::size_t> pos(sl.begin.begin(), sl.begin.end() - 1);
+    order.resize(m);
+    for (std::size_t e = 0; e < m; ++e)
+      order[pos[static_cast<std::size_t>(std::min(bi[e], bj[e])) / width]++] = static_cast<std::uint32_t>(e);
+  }
+  return sl;
 }
 
-// Stable counting sort by colour (keeps the input order inside each colour): order[k] = the bond stored at k.
-template <class Order>
-void counting_order(const std::vector<std::uint8_t>& color, std::size_t ncolors,
-                    std::vector<std::size_t>& begin, std::vector<Order>& order) {
-  const std::size_t m = color.size();
-  begin.assign(ncolors + 1, 0);
-  for (std::size_t e = 0; e < m; ++e) ++begin[color[e] + 1];
-  for (std::size_t c = 0; c < ncolors; ++c) begin[c + 1] += begin[c];
-  std::vector<std::size_t> pos(begin.begin(), begin.end() - 1);
-  order.resize(m);
-  for (std::size_t e = 0; e < m; ++e) order[pos[color[e]]++] = static_cast<Order>(e);
-  if (m == 0) begin = {0, 0};
-}
-
-template <class T>
-void permute(std::vector<T>& arr, const std::vector<std::uint32_t>& order) {
-  std::vector<T> copy(arr.size());
-  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = arr[order[k]];
-  arr = std::move(copy);
-}
-
-}  // namespace
-
-std::vector<std::size_t> color_order(const std::vector<Index>& bi, const std::vector<Index>& bj,
-                                     Index n_particles, std::vector<std::size_t>& begin) {
-  std::vector<std::uint8_t> color;
-  const std::size_t ncolors = greedy_colors(bi, bj, n_particles, color);
-  std::vector<std::size_t> order;
-  counting_order(color, ncolors, begin, order);
-  return order;
-}
-
-// As color_order + apply_order, with a 32-bit permutation (bond indices fit an Index): 4 bytes a bond
-// less at the peak of the model build. (Permuting in place along the cycles would save the copy of one
-// array more, but its random access over all arrays at once is ~5x slower.)
-void color_bonds(ContinuumBonds& b, Index n_particles) {
-  DLSM_CHECK(b.size() <= std::numeric_limits<std::uint32_t>::max(),
-             "more bonds than a 32-bit permutation holds");
+void slab_bonds(ContinuumBonds& b, Index n_particles) {
   std::vector<std::uint32_t> order;
-  {
-    std::vector<std::uint8_t> color;
-    const std::size_t ncolors = greedy_colors(b.i, b.j, n_particles, color);
-    counting_order(color, ncolors, b.color_begin, order);
-  }
-  permute(b.i, order);
-  permute(b.j, order);
-  permute(b.dir, order);
-  permute(b.law, order);
-  permute(b.state, order);
+  b.slabs = slab_partition(b.i, b.j, n_particles, order);
+  if (order.empty()) return;
+  apply_order(b.i, order);
+  apply_order(b.j, order);
+  apply_order(b.dir, order);
+  apply_order(b.law, order);
+  apply_order(b.state, order);
   order = {};
   release_free_memory();
 }

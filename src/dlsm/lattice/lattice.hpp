@@ -20,11 +20,11 @@ struct LatticeSpec {
 
 // Lattice constants derived from the type and the particle size.
 struct LatticeConstants {
-  double alpha;          // sum l^2 / V over bonds counted once (Eq. 28), per unit volume of bulk lattice
-  double volume;         // volume per particle
-  double face_area;      // area per particle on a face layer normal to an axis
-  double face_layer;     // thickness within which particles count as on a face
-  double bond_radius;    // centre distance below which two particles bond
+  double alpha;        // sum l^2 / V over bonds counted once (Eq. 28), per unit volume of bulk lattice
+  double volume;       // volume per particle
+  double face_area;    // area per particle on a face layer normal to an axis
+  double face_layer;   // thickness within which particles count as on a face
+  double bond_radius;  // centre distance below which two particles bond
 };
 LatticeConstants lattice_constants(const LatticeSpec& spec);
 std::string to_string(LatticeType t);
@@ -49,21 +49,24 @@ std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, co
 // ordered by i then j. Returns the bonds with directions deduplicated into a table; not coloured.
 ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d);
 
-// Greedy edge colouring of the pairs (i[e], j[e]): returns the order in which to store them so that each
-// colour is contiguous (colour c spans [begin[c], begin[c+1])) and no two pairs of one colour share a
-// particle. Deterministic; keeps the input order inside a colour.
-std::vector<std::size_t> color_order(const std::vector<Index>& i, const std::vector<Index>& j, Index n_particles,
-                                     std::vector<std::size_t>& begin);
+// Slab partition of the pairs (i[e], j[e]) over n_particles (see BondSlabs): width = max(max |j - i|,
+// kMinSlabWidth), slab of a pair = min(i, j) / width. Fills order with the stable permutation that stores
+// the pairs slab by slab (order[k] = the pair stored at k), or leaves it empty when they already are in
+// slab order (bonds generated in i order, and any subset of them, are).
+inline constexpr std::size_t kMinSlabWidth = 256;
+BondSlabs slab_partition(const std::vector<Index>& i, const std::vector<Index>& j, Index n_particles,
+                         std::vector<std::uint32_t>& order);
 
 // Reorders arr by order (arr'[k] = arr[order[k]]).
-template <class T>
-void apply_order(std::vector<T>& arr, const std::vector<std::size_t>& order) {
+template <class T, class I>
+void apply_order(std::vector<T>& arr, const std::vector<I>& order) {
+  if (order.empty()) return;
   std::vector<T> copy(arr.size());
-  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = std::move(arr[order[k]]);
+  for (std::size_t k = 0; k < order.size(); ++k) copy[k] = std::move(arr[static_cast<std::size_t>(order[k])]);
   arr = std::move(copy);
 }
 
-// Colours the continuum bonds (see color_order).
-void color_bonds(ContinuumBonds& bonds, Index n_particles);
+// Partitions the continuum bonds into slabs (see slab_partition), reordering them if needed.
+void slab_bonds(ContinuumBonds& bonds, Index n_particles);
 
 }  // namespace dlsm

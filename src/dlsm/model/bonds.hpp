@@ -1,8 +1,8 @@
 // Continuum bonds as a flat list (i, j) with parallel per-bond arrays. The reference direction and
 // length come from a small table of distinct lattice vectors (a lattice has few), so a bond costs
-// 12 bytes. Bonds are stored grouped by colour: no two bonds of one colour share a particle, so a
-// colour can be scattered in parallel without atomics, and the summation order per particle is the
-// colour order whatever the thread count.
+// 12 bytes. Bonds are stored grouped by slab (see BondSlabs): the bonds of all even slabs can be
+// scattered in parallel without atomics, then those of all odd slabs, and the summation order per
+// particle depends only on the model, whatever the thread count.
 #pragma once
 
 #include <cstdint>
@@ -19,16 +19,30 @@ struct BondGeometry {
   double l;  // reference length
 };
 
+// Slab partition of a bond list over the particle index range. The particles are cut into slabs of
+// `width` consecutive indices, width >= max |j - i| over the bonds, and a bond belongs to the slab of
+// min(i, j); so a bond of slab s touches particles of slabs s and s + 1 only. Two bonds of different even
+// slabs never share a particle, nor two of different odd slabs: a bond loop runs all even slabs in
+// parallel (each slab's bonds in stored order, on one thread), a barrier, then all odd slabs. Each
+// particle receives its even-slab contributions in stored order, then its odd-slab ones, whatever the
+// number of threads: results are bitwise the same on any thread count. The width depends on the model
+// only (never on the thread count). Slab s spans particles [s * width, (s + 1) * width) and the bonds
+// [begin[s], begin[s + 1]); there are ceil(n_particles / width) slabs (at least one).
+struct BondSlabs {
+  std::size_t width = 1;
+  std::vector<std::size_t> begin{0, 0};
+  std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
+};
+
 struct ContinuumBonds {
   std::vector<Index> i, j;
   std::vector<std::uint16_t> dir;   // index into directions
   std::vector<std::uint8_t> law;    // index into the law table (material pair)
   std::vector<std::uint8_t> state;  // BondState
   std::vector<BondGeometry> directions;
-  std::vector<std::size_t> color_begin;  // colour c spans [color_begin[c], color_begin[c+1])
+  BondSlabs slabs;
 
   std::size_t size() const { return i.size(); }
-  std::size_t colors() const { return color_begin.empty() ? 0 : color_begin.size() - 1; }
 };
 
 }  // namespace dlsm

@@ -1,6 +1,7 @@
 // Joint (discontinuum) bonds: continuum bonds cut by a joint triangle (Eqs. 12-23). Each carries the
 // joint normal n^D (oriented from i to j), its representative area A^D and the history of its law.
-// Like continuum bonds they are stored grouped by colour for race-free, thread-count-independent scatter.
+// Like continuum bonds they are stored grouped by slab (BondSlabs) for race-free, thread-count-independent
+// scatter.
 #pragma once
 
 #include <string>
@@ -8,6 +9,7 @@
 
 #include "dlsm/core/types.hpp"
 #include "dlsm/joints/geometry.hpp"
+#include "dlsm/model/bonds.hpp"
 #include "dlsm/physics/joint_laws.hpp"
 
 namespace dlsm {
@@ -38,10 +40,9 @@ struct JointBonds {
   // In-situ pre-deformation (empty unless a stage set an initial stress): added to u_j - u_i so that the
   // joint carries the initial traction at zero displacement.
   std::vector<Vec3> du0;
-  std::vector<std::size_t> color_begin{0, 0};
+  BondSlabs slabs;
 
   std::size_t size() const { return i.size(); }
-  std::size_t colors() const { return color_begin.empty() ? 0 : color_begin.size() - 1; }
 };
 
 }  // namespace dlsm

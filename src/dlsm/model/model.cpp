@@ -69,15 +69,17 @@ void cut_joints(Model& m) {
   for (std::size_t k = 0; k < m.joints.size(); ++k)
     law_index[k] = m.joints[k].law == JointLawKind::kMohrCoulomb ? n_mc++ : n_urd++;
 
-  ContinuumBonds kept;
-  kept.directions = b.directions;
+  // The kept continuum bonds are compacted in place (keeping their order), the cut ones appended to
+  // their joint group.
+  std::size_t kept = 0;
   for (std::size_t e = 0; e < b.size(); ++e) {
     if (cut.joint[e] < 0) {
-      kept.i.push_back(b.i[e]);
-      kept.j.push_back(b.j[e]);
-      kept.dir.push_back(b.dir[e]);
-      kept.law.push_back(b.law[e]);
-      kept.state.push_back(b.state[e]);
+      b.i[kept] = b.i[e];
+      b.j[kept] = b.j[e];
+      b.dir[kept] = b.dir[e];
+      b.law[kept] = b.law[e];
+      b.state[kept] = b.state[e];
+      ++kept;
       continue;
     }
     const std::size_t k = owner[static_cast<std::size_t>(cut.joint[e])];
@@ -91,8 +93,16 @@ void cut_joints(Model& m) {
     g.area.push_back(cut.area[e]);
     g.state.emplace_back();
   }
-  kept.color_begin = {0, kept.i.size()};
-  b = std::move(kept);
+  for (auto* arr : {&b.i, &b.j}) {
+    arr->resize(kept);
+    arr->shrink_to_fit();
+  }
+  b.dir.resize(kept);
+  b.dir.shrink_to_fit();
+  for (auto* arr : {&b.law, &b.state}) {
+    arr->resize(kept);
+    arr->shrink_to_fit();
+  }
 
   for (const auto& jt : m.joints) {
     if (jt.bonds_cut == 0)
@@ -114,8 +124,9 @@ void cut_joints(Model& m) {
   }
 }
 
-void color_joint_bonds(JointBonds& g, Index n) {
-  const auto order = color_order(g.i, g.j, n, g.color_begin);
+void slab_joint_bonds(JointBonds& g, Index n) {
+  std::vector<std::uint32_t> order;
+  g.slabs = slab_partition(g.i, g.j, n, order);
   apply_order(g.i, order);
   apply_order(g.j, order);
   apply_order(g.joint, order);
@@ -153,21 +164,23 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
         fmt::format("{} joints: expected at most 65534 (joint indices are 16-bit)", m.joints.size()));
   // One lattice for the whole model, anchored at the lower corner of the union of the bodies' boxes,
   // so touching bodies share lattice planes.
-  const auto pts = lattice_points(lattice, lo, lo, hi);
   const double tol = 1e-9 * lattice.d;
   std::vector<Vec3> x0;
   std::vector<std::uint16_t> body_of;
-  x0.reserve(pts.size());
-  body_of.reserve(pts.size());
-  for (const auto& x : pts) {
-    for (std::size_t b = 0; b < m.bodies.size(); ++b) {
-      if (m.bodies[b].shape.contains(x, tol)) {
-        x0.push_back(x);
-        body_of.push_back(static_cast<std::uint16_t>(b));
-        break;
+  {
+    const auto pts = lattice_points(lattice, lo, lo, hi);
+    x0.reserve(pts.size());
+    body_of.reserve(pts.size());
+    for (const auto& x : pts) {
+      for (std::size_t b = 0; b < m.bodies.size(); ++b) {
+        if (m.bodies[b].shape.contains(x, tol)) {
+          x0.push_back(x);
+          body_of.push_back(static_cast<std::uint16_t>(b));
+          break;
+        }
       }
     }
-  }
+  }  // pts freed here
   for (auto& b : m.bodies) {
     b.count = 0;
     b.lo = Vec3::Constant(kInf);
@@ -197,6 +210,9 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
     p.body[k] = body_of[k];
     p.volume[k] = m.constants.volume;
   }
+  // Freed before the bond generation, where the build peaks (50 B a particle).
+  std::vector<Vec3>().swap(x0);
+  std::vector<std::uint16_t>().swap(body_of);
   m.lo = m.bodies[0].lo;
   m.hi = m.bodies[0].hi;
   for (const auto& b : m.bodies) {
@@ -227,9 +243,9 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   m.update_materials();
   if (!m.joints.empty()) cut_joints(m);
   m.update_joint_laws();
-  color_bonds(m.bonds, p.size());
-  color_joint_bonds(m.joint_mc, p.size());
-  color_joint_bonds(m.joint_urd, p.size());
+  slab_bonds(m.bonds, p.size());
+  slab_joint_bonds(m.joint_mc, p.size());
+  slab_joint_bonds(m.joint_urd, p.size());
   compute_moment_inverse(p, m.bonds);
   return m;
 }

@@ -23,7 +23,6 @@ struct Particles {
   std::vector<std::uint8_t> fixed;  // FixMask: components whose velocity is prescribed
   std::vector<Sym3> strain;         // local strain [eps] (Eq. 5), from continuum bonds only
   std::vector<Sym3> moment_inv;     // (sum dx dx^T)^-1 over intact continuum bonds; zero if singular
-  std::vector<Mat3> grad_accum;     // scratch: sum du dx^T
   // In-situ pre-strain (empty unless a stage set an initial stress): the springs act on [eps] + eps0,
   // so the model carries the initial stress at zero displacement.
   std::vector<Sym3> prestrain;
@@ -44,7 +43,6 @@ struct Particles {
     fixed.resize(s, 0);
     strain.resize(s);
     moment_inv.resize(s);
-    grad_accum.resize(s, Mat3::Zero());
     n_owned = n;
   }
 };

@@ -1,7 +1,9 @@
-// Bond loops. Every loop walks the bonds colour by colour: inside a colour no two bonds share a
-// particle, so the scatter needs no atomics and each particle receives its contributions in colour
-// order, whatever the number of threads. The force loop is a template over the law, so the law's
-// code is inlined and there is no per-bond dispatch.
+// Bond loops. Every loop walks the bonds slab by slab (see BondSlabs in model/bonds.hpp): all even slabs
+// in parallel, a barrier, all odd slabs. Bonds of different even (or odd) slabs share no particle, so the
+// scatter needs no atomics, and each particle receives its contributions in an order fixed by the model,
+// whatever the number of threads. One streaming sweep over the bonds (and the particle arrays) per pass,
+// two barriers. The force loop is a template over the law, so the law's code is inlined and there is no
+// per-bond dispatch.
 #pragma once
 
 #include <omp.h>
@@ -18,16 +20,36 @@
 
 namespace dlsm {
 
-// Calls fn(e) for every bond of b (continuum or joint bonds), colour by colour, in parallel inside a colour.
+// Calls task(s) for every slab s of the given parity (0: even, 1: odd) of nslabs, distributed over the
+// threads of the enclosing parallel region (serially outside one); ends with the loop's barrier. Which
+// thread runs a slab does not matter for the result, so the schedule is dynamic (a descheduled thread on
+// a shared machine does not hold up the others).
+template <class Task>
+void for_slabs_of_parity(std::size_t nslabs, std::size_t parity, Task&& task) {
+  const std::size_t ntasks = nslabs > parity ? (nslabs - parity + 1) / 2 : 0;
+#pragma omp for schedule(dynamic, 1)
+  for (std::size_t k = 0; k < ntasks; ++k) task(parity + 2 * k);
+}
+
+// Particles [first, last) that the even slab s is the first to write: slabs s and s + 1 (the last even
+// slab takes everything up to n). The even phase covers every particle exactly once.
+inline std::pair<std::size_t, std::size_t> even_slab_particles(const BondSlabs& sl, std::size_t s,
+                                                               std::size_t n) {
+  const std::size_t first = std::min(n, s * sl.width);
+  const std::size_t last = s + 2 >= sl.count() ? n : std::min(n, (s + 2) * sl.width);
+  return {first, last};
+}
+
+// Calls fn(e) for every bond of b (continuum or joint bonds), slab by slab, in parallel over the slabs of
+// one parity.
 template <class Bonds, class Fn>
-void for_each_bond_by_color(const Bonds& b, Fn&& fn) {
-  const std::size_t ncol = b.colors();
+void for_each_bond_by_slab(const Bonds& b, Fn&& fn) {
+  const auto& sl = b.slabs;
 #pragma omp parallel if (b.size() > kParallelMin)
-  for (std::size_t c = 0; c < ncol; ++c) {
-    const std::size_t e0 = b.color_begin[c], e1 = b.color_begin[c + 1];
-#pragma omp for schedule(static)
-    for (std::size_t e = e0; e < e1; ++e) fn(e);
-  }
+  for (std::size_t parity = 0; parity < 2; ++parity)
+    for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
+      for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1; ++e) fn(e);
+    });
 }
 
 // (sum dx dx^T)^-1 over intact continuum bonds for every particle; zero where the cluster is degenerate.
@@ -42,11 +64,14 @@ void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e);
 // Local strain of every particle (least squares, Eq. 5): eps = sym((sum du dx^T) M^-1).
 void compute_strain(Particles& p, const ContinuumBonds& b);
 
-DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e) {
+// Kinematics of bond e, with particle i's displacement and strain given (a loop over the bonds of one i
+// reads them once).
+DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e,
+                                           const Vec3& ui, const Sym3& strain_i) {
   const auto i = static_cast<std::size_t>(b.i[e]);
   const auto j = static_cast<std::size_t>(b.j[e]);
   const auto& g = b.directions[b.dir[e]];
-  ContinuumKinematics k{p.u[j] - p.u[i], g.n, g.l, mean(p.strain[i], p.strain[j])};
+  ContinuumKinematics k{p.u[j] - ui, g.n, g.l, mean(strain_i, p.strain[j])};
   if (!p.prestrain.empty()) {  // same for every bond of a run: perfectly predicted
     const Sym3 e0 = mean(p.prestrain[i], p.prestrain[j]);
     k.du += (e0 * g.n) * g.l;
@@ -56,44 +81,64 @@ DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBo
   return k;
 }
 
+DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBonds& b, std::size_t e) {
+  const auto i = static_cast<std::size_t>(b.i[e]);
+  return kinematics(p, b, e, p.u[i], p.strain[i]);
+}
+
 // Sets p.f to the sum of continuum bond forces. Bonds whose state changes to broken are appended to
 // newly_broken in increasing bond order. If magnitude is non-null, magnitude[i] receives sum |F| over
-// the bonds of particle i (for the unbalanced-force ratio).
+// the bonds of particle i (for the unbalanced-force ratio). f (and magnitude) are zeroed by the even
+// slab that writes them first, inside the sweep.
 template <ContinuumLaw Law>
 void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                          std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude) {
   const std::size_t n = p.x0.size();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) p.f[i].setZero();
-  if (magnitude) magnitude->assign(n, 0.0);
-
+  if (magnitude) magnitude->resize(n);
+  const auto& sl = b.slabs;
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(nthreads));
-  const std::size_t ncol = b.colors();
 #pragma omp parallel if (b.size() > kParallelMin)
   {
     auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
-    for (std::size_t c = 0; c < ncol; ++c) {
-      const std::size_t e0 = b.color_begin[c], e1 = b.color_begin[c + 1];
-#pragma omp for schedule(static)
-      for (std::size_t e = e0; e < e1; ++e) {
-        const auto i = static_cast<std::size_t>(b.i[e]);
-        const auto j = static_cast<std::size_t>(b.j[e]);
-        assert(b.law[e] < laws.size());
-        const BondResponse r = laws[b.law[e]].respond(kinematics(p, b, e), b.state[e]);
-        if (r.state != b.state[e]) {
-          if (b.state[e] == kIntact) mine.push_back(e);
-          b.state[e] = r.state;
+    for (std::size_t parity = 0; parity < 2; ++parity)
+      for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
+        if (parity == 0) {
+          const auto [first, last] = even_slab_particles(sl, s, n);
+          for (std::size_t k = first; k < last; ++k) p.f[k].setZero();
+          if (magnitude)
+            std::fill(magnitude->begin() + static_cast<std::ptrdiff_t>(first),
+                      magnitude->begin() + static_cast<std::ptrdiff_t>(last), 0.0);
         }
-        p.f[i] += r.force;
-        p.f[j] -= r.force;
-        if (magnitude) {
-          const double m = r.force.norm();
-          (*magnitude)[i] += m;
-          (*magnitude)[j] += m;
+        // The run of bonds of one i (stored by i, then j) reads u_i and eps_i once and sums F_i in
+        // registers, written once at the end of the run.
+        for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1;) {
+          const Index bi = b.i[e];
+          const auto i = static_cast<std::size_t>(bi);
+          const Vec3 ui = p.u[i];
+          const Sym3 si = p.strain[i];
+          Vec3 fi = Vec3::Zero();
+          double mag_i = 0;
+          for (; e < e1 && b.i[e] == bi; ++e) {
+            const auto j = static_cast<std::size_t>(b.j[e]);
+            assert(b.law[e] < laws.size());
+            const BondResponse r = laws[b.law[e]].respond(kinematics(p, b, e, ui, si), b.state[e]);
+            if (r.state != b.state[e]) {
+              if (b.state[e] == kIntact) mine.push_back(e);
+              b.state[e] = r.state;
+            }
+            fi += r.force;
+            p.f[j] -= r.force;
+            if (magnitude) {
+              const double m = r.force.norm();
+              mag_i += m;
+              (*magnitude)[j] += m;
+            }
+          }
+          p.f[i] += fi;
+          if (magnitude) (*magnitude)[i] += mag_i;
         }
-      }
-    }
+      });
   }
   for (auto& v : broken) newly_broken.insert(newly_broken.end(), v.begin(), v.end());
   std::sort(newly_broken.begin(), newly_broken.end());
@@ -119,29 +164,28 @@ void add_joint_forces(Particles& p, JointBonds& g, const std::vector<Law>& laws,
   if (g.size() == 0) return;
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(nthreads));
-  const std::size_t ncol = g.colors();
+  const auto& sl = g.slabs;
 #pragma omp parallel if (g.size() > kParallelMin)
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
-    for (std::size_t c = 0; c < ncol; ++c) {
-      const std::size_t e0 = g.color_begin[c], e1 = g.color_begin[c + 1];
-#pragma omp for schedule(static)
-      for (std::size_t e = e0; e < e1; ++e) {
-        const auto i = static_cast<std::size_t>(g.i[e]);
-        const auto j = static_cast<std::size_t>(g.j[e]);
-        assert(g.law[e] < laws.size());
-        const JointResponse r = laws[g.law[e]].respond(joint_kinematics(p, g, e), g.state[e]);
-        if (r.event != kJointNoEvent) mine.push_back({e, r.event});
-        g.state[e] = r.state;
-        p.f[i] += r.force;
-        p.f[j] -= r.force;
-        if (magnitude) {
-          const double m = r.force.norm();
-          (*magnitude)[i] += m;
-          (*magnitude)[j] += m;
+    for (std::size_t parity = 0; parity < 2; ++parity)
+      for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
+        for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1; ++e) {
+          const auto i = static_cast<std::size_t>(g.i[e]);
+          const auto j = static_cast<std::size_t>(g.j[e]);
+          assert(g.law[e] < laws.size());
+          const JointResponse r = laws[g.law[e]].respond(joint_kinematics(p, g, e), g.state[e]);
+          if (r.event != kJointNoEvent) mine.push_back({e, r.event});
+          g.state[e] = r.state;
+          p.f[i] += r.force;
+          p.f[j] -= r.force;
+          if (magnitude) {
+            const double m = r.force.norm();
+            (*magnitude)[i] += m;
+            (*magnitude)[j] += m;
+          }
         }
-      }
-    }
+      });
   }
   std::size_t first = events.size();
   for (auto& v : found) events.insert(events.end(), v.begin(), v.end());
@@ -160,7 +204,7 @@ double joint_energy(const Particles& p, const JointBonds& g, const std::vector<L
 template <JointLaw Law>
 void add_joint_virial(const Particles& p, const JointBonds& g, const std::vector<Law>& laws,
                       std::vector<Mat3>& acc) {
-  for_each_bond_by_color(g, [&](std::size_t e) {
+  for_each_bond_by_slab(g, [&](std::size_t e) {
     const auto i = static_cast<std::size_t>(g.i[e]);
     const auto j = static_cast<std::size_t>(g.j[e]);
     // respond() is pure: evaluating it again for output does not change the history.

@@ -15,7 +15,7 @@ template <ContinuumLaw Law>
 std::vector<Mat3> continuum_virial(const Particles& p, const ContinuumBonds& b,
                                    const std::vector<Law>& laws) {
   std::vector<Mat3> acc(p.x0.size(), Mat3::Zero());
-  for_each_bond_by_color(b, [&](std::size_t e) {
+  for_each_bond_by_slab(b, [&](std::size_t e) {
     const auto i = static_cast<std::size_t>(b.i[e]);
     const auto j = static_cast<std::size_t>(b.j[e]);
     const auto k = kinematics(p, b, e);

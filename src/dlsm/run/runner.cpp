@@ -25,8 +25,8 @@ using io::StageSpec;
 
 Model build_case_model(const CaseSpec& c) {
   Model m = build_model(c.lattice, c.materials, c.bodies, c.joints);
-  log::info("model: {} particles, {} continuum bonds in {} colours, {} joint bonds, {} bodies, {} joints",
-            m.particles.size(), m.bonds.size(), m.bonds.colors(), m.joint_mc.size() + m.joint_urd.size(),
+  log::info("model: {} particles, {} continuum bonds in {} slabs, {} joint bonds, {} bodies, {} joints",
+            m.particles.size(), m.bonds.size(), m.bonds.slabs.count(), m.joint_mc.size() + m.joint_urd.size(),
             m.bodies.size(), m.joints.size());
   return m;
 }
@@ -165,7 +165,7 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
   toml::table d;
   d.insert("particles", static_cast<int64_t>(m.particles.size()));
   d.insert("continuum_bonds", static_cast<int64_t>(m.bonds.size()));
-  d.insert("bond_colours", static_cast<int64_t>(m.bonds.colors()));
+  d.insert("bond_slabs", static_cast<int64_t>(m.bonds.slabs.count()));
   d.insert("time_step", dt);
   d.insert("stable_time_step_estimate", dt_stable / c.safety_factor);
   d.insert("lattice_alpha", m.constants.alpha);
