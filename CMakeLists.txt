@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(DLSM_WERROR "Treat warnings as errors" OFF)
 option(DLSM_BUILD_TESTS "Build the test suite" ON)
 option(DLSM_BUILD_BENCH "Build Google Benchmark micro-benchmarks" ON)
+option(DLSM_NATIVE "Compile for the build machine's CPU (-march=native: AVX2/AVX-512, FMA); not portable" OFF)
 option(DLSM_BUILD_FUZZERS "Build the libFuzzer fuzzers in fuzz/ (clang; instruments everything with ASan + UBSan)" OFF)
 
 if(DLSM_BUILD_FUZZERS)
@@ -19,6 +20,10 @@ if(DLSM_BUILD_FUZZERS)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(DLSM_NATIVE)
+  add_compile_options(-march=native)
 endif()
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -86,6 +86,8 @@ lammps_loop_time() {
   echo "$best"
 }
 
+load_before="$(uptime)"
+echo "OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(unset)}; load: $load_before" >&2
 echo "dlsm bench --n $n --steps $steps --threads 1,2 --repeat $repeat ..." >&2
 "$dlsm" bench --n "$n" --steps "$steps" --threads 1,2 --repeat "$repeat" --json "$tmp/dlsm.json" \
   > "$tmp/dlsm.txt" 2> "$tmp/dlsm.err" || { cat "$tmp/dlsm.err" >&2; exit 1; }
@@ -93,6 +95,8 @@ echo "LAMMPS on 1 and 2 ranks ..." >&2
 lt1="$(lammps_loop_time 1)"
 lt2="$(lammps_loop_time 2)"
 lammps_bonds="$(grep -o 'new total = [0-9]*' "$tmp/lammps_1.log" | tail -n 1 | awk '{ print $4 }')"
+
+load_after="$(uptime)"
 
 /usr/bin/env python3 - "$tmp/dlsm.json" "$n" "$steps" "$lt1" "$lt2" "${lammps_bonds:-0}" "$repeat" <<'EOF'
 import json, sys
@@ -113,3 +117,7 @@ d_eff = records[2]["particle_steps_per_second"] / (2 * records[1]["particle_step
 l_eff = lammps[1] / (2 * lammps[2])
 print(f"parallel efficiency 1 -> 2: dlsm {d_eff:.2f} (threads), LAMMPS {l_eff:.2f} (ranks)")
 EOF
+# The machine may be shared: the load before and after the runs says how far to trust the figures.
+echo "OMP_WAIT_POLICY=${OMP_WAIT_POLICY:-(unset)}"
+echo "load before: $load_before"
+echo "load after:  $load_after"

@@ -46,7 +46,8 @@ struct BodyShape {
 std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, const Vec3& lo, const Vec3& hi);
 
 // Bonds between all particle pairs closer than bond_radius (kd-tree, O(N log N)); i < j,
-// ordered by i then j. Returns the bonds with directions deduplicated into a table; not coloured.
+// ordered by i then j. Returns the bonds with directions deduplicated into a table; not yet partitioned into
+// slabs.
 ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d);
 
 // Slab partition of the pairs (i[e], j[e]) over n_particles (see BondSlabs): width = max(max |j - i|,

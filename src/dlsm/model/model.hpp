@@ -56,9 +56,9 @@ struct Model {
 };
 
 // Generates the particles of every body (a lattice point belongs to the first body that contains it),
-// their bonds, cuts the bonds crossed by the joints' triangles into joint bonds, colours both kinds and
-// computes the local-strain moment matrices (continuum bonds only). Throws InputError for a body with no
-// particles and for a joint that cuts no bond.
+// their bonds, cuts the bonds crossed by the joints' triangles into joint bonds, partitions both kinds into
+// slabs and computes the local-strain moment matrices (continuum bonds only). Throws InputError for a body
+// with no particles and for a joint that cuts no bond.
 Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, std::vector<Body> bodies,
                   std::vector<Joint> joints = {});
 

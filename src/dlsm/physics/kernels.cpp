@@ -85,14 +85,13 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
         std::fill(p.strain.begin() + static_cast<std::ptrdiff_t>(first),
                   p.strain.begin() + static_cast<std::ptrdiff_t>(last), Sym3{});
       }
-      // Bonds are stored by i (then j): the run of bonds of one i reads u_i and M_i^-1 once and sums
-      // its share in registers, written once at the end of the run.
+      // Bonds are stored by i (then j): the run of bonds of one i reads u_i once and sums its share of
+      // G_i in registers; sym(G M^-1) is added once at the end of the run.
       for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1;) {
         const Index bi = b.i[e];
         const auto i = static_cast<std::size_t>(bi);
         const Vec3 ui = p.u[i];
-        const Sym3 mi = p.moment_inv[i];
-        Sym3 acc{};
+        Mat3 gi = Mat3::Zero();  // sum du dx^T of the run, times M_i^-1 once at its end
         for (; e < e1 && b.i[e] == bi; ++e) {
           if (b.state[e] != kIntact) continue;
           const auto j = static_cast<std::size_t>(b.j[e]);
@@ -100,10 +99,10 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
           // du dx^T is the same seen from either end (both vectors change sign).
           const Vec3 du = p.u[j] - ui;
           const Vec3 dx = g.n * g.l;
-          add_sym_outer(acc, du, mi * dx);
+          gi.noalias() += du * dx.transpose();
           add_sym_outer(p.strain[j], du, p.moment_inv[j] * dx);
         }
-        p.strain[i] += acc;
+        p.strain[i] += Sym3::from(gi * p.moment_inv[i].matrix());
       }
     });
 }
