@@ -4,6 +4,9 @@
 # seconds (default 60, see scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Idle OpenMP threads sleep instead of spinning: on a shared or busy 2-core machine a spinning barrier waits for
+# whole scheduler slices (docs/PERFORMANCE.md); results do not depend on it.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 ./scripts/setup.sh
 cmake --preset ci
 cmake --build --preset ci -j "$(nproc)"
