@@ -1,9 +1,9 @@
 // dlsm command-line program: run or check a case file, or run the built-in benchmark.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <omp.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "dlsm/analysis/wedge.hpp"
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
 #include "dlsm/io/case.hpp"
 #include "dlsm/run/bench.hpp"
-#include "dlsm/analysis/wedge.hpp"
 #include "dlsm/run/runner.hpp"
 #include "dlsm/run/sweep.hpp"
 
@@ -101,12 +101,15 @@ void parse_checkpoint_every(const std::string& text, dlsm::RunOptions& opt) {
   const double v = std::strtod(text.c_str(), &end);
   const std::string unit = end ? std::string(end) : "";
   if (!(v > 0) || !std::isfinite(v) || (unit != "" && unit != "s"))
-    throw dlsm::InputError(fmt::format("--checkpoint-every {}: expected a positive number of steps (e.g. 1000) or of "
-                                       "simulated seconds (e.g. 0.5s)", text));
+    throw dlsm::InputError(
+        fmt::format("--checkpoint-every {}: expected a positive number of steps (e.g. 1000) or of "
+                    "simulated seconds (e.g. 0.5s)",
+                    text));
   if (unit == "s") {
     opt.checkpoint_every_time = v;
   } else {
-    if (std::floor(v) != v) throw dlsm::InputError(fmt::format("--checkpoint-every {}: a step count must be an integer", text));
+    if (std::floor(v) != v)
+      throw dlsm::InputError(fmt::format("--checkpoint-every {}: a step count must be an integer", text));
     opt.checkpoint_every_steps = static_cast<long long>(v);
   }
 }
@@ -120,7 +123,8 @@ std::vector<double> split_numbers(const std::string& text, const char* option) {
     char* end = nullptr;
     const double v = std::strtod(item.c_str(), &end);
     if (item.empty() || *end != '\0' || !std::isfinite(v))
-      throw dlsm::InputError(fmt::format("{} {}: '{}' is not a number (expected comma-separated numbers)", option, text, item));
+      throw dlsm::InputError(
+          fmt::format("{} {}: '{}' is not a number (expected comma-separated numbers)", option, text, item));
     out.push_back(v);
     if (comma == std::string::npos) break;
     pos = comma + 1;
@@ -139,10 +143,11 @@ void plot_sweep(const std::filesystem::path& dir) {
 }
 
 int run_wedge(const std::vector<std::string>& planes, double friction, const std::string& roof, double height,
-              double unit_weight, double sigma_n) {
+              double unit_weight, double sigma_n, const std::string& stress) {
   auto dip_dd = [](const std::string& t, double& dip, std::string& rest) {
     const auto slash = t.find('/');
-    if (slash == std::string::npos) throw dlsm::InputError(fmt::format("'{}': expected DIP/DIPDIR, e.g. 40/130", t));
+    if (slash == std::string::npos)
+      throw dlsm::InputError(fmt::format("'{}': expected DIP/DIPDIR, e.g. 40/130", t));
     dip = split_numbers(t.substr(0, slash), "--plane").at(0);
     rest = t.substr(slash + 1);
   };
@@ -151,18 +156,47 @@ int run_wedge(const std::vector<std::string>& planes, double friction, const std
     std::string dds;
     dip_dd(roof, dip, dds);
     if (!(unit_weight > 0) || !(sigma_n >= 0))
-      throw dlsm::InputError("wedge --roof: give --unit-weight (N/m^3, > 0) and --sigma-n (Pa, >= 0)");
-    const auto p = dlsm::analysis::roof_pyramid(dip, split_numbers(dds, "--roof"), height);
+      throw dlsm::InputError(
+          "wedge --roof: give --unit-weight (N/m^3, > 0) and --sigma-n (Pa, >= 0) or --stress");
+    const auto directions = split_numbers(dds, "--roof");
+    const auto p = dlsm::analysis::roof_pyramid(dip, directions, height);
+    if (!stress.empty()) {
+      const auto c = split_numbers(stress, "--stress");
+      if (c.size() != 6)
+        throw dlsm::InputError(
+            fmt::format("wedge --stress {}: expected 6 comma-separated components sxx,syy,szz,syz,sxz,sxy "
+                        "(Pa, tension positive), got {}",
+                        stress, c.size()));
+      const dlsm::Mat3 sigma =
+          (dlsm::Mat3() << c[0], c[5], c[4], c[5], c[1], c[3], c[4], c[3], c[2]).finished();
+      const auto r = dlsm::analysis::roof_wedge_insitu(dip, directions, height, unit_weight, sigma);
+      std::printf("roof wedge: %zu faces dipping %g deg, height %g m: volume %.6g m^3, weight %.6g N\n",
+                  p.face_areas.size(), dip, height, p.volume, r.weight);
+      for (std::size_t k = 0; k < directions.size(); ++k)
+        std::printf(
+            "  face dd %g: area %.6g m^2, in-situ normal %.6g Pa, shear %.6g Pa; settled normal %.6g Pa, "
+            "shear %.6g "
+            "Pa, slips at %.4f deg\n",
+            directions[k], p.face_areas[k], r.initial_normal_stress[k], r.initial_shear_stress[k],
+            r.normal_stress[k], r.shear_stress[k], r.face_friction_deg[k]);
+      std::printf(
+          "critical friction angle (faces pre-loaded with the traction of the stress, kn = ks): %.4f deg\n",
+          r.critical_friction_deg);
+      return kOk;
+    }
     double area = 0;
     for (double a : p.face_areas) area += a;
     const double W = unit_weight * p.volume;
     const double phi = dlsm::analysis::roof_wedge_critical_friction(W, sigma_n, area, dip);
-    std::printf("roof wedge: %zu faces dipping %g deg, height %g m: volume %.6g m^3, weight %.6g N, face area %.6g m^2 each\n"
-                "critical friction angle (sigma_n = %g Pa on every face): %.4f deg\n",
-                p.face_areas.size(), dip, height, p.volume, W, p.face_area_each, sigma_n, phi);
+    std::printf(
+        "roof wedge: %zu faces dipping %g deg, height %g m: volume %.6g m^3, weight %.6g N, face area %.6g "
+        "m^2 each\n"
+        "critical friction angle (sigma_n = %g Pa on every face): %.4f deg\n",
+        p.face_areas.size(), dip, height, p.volume, W, p.face_area_each, sigma_n, phi);
     return kOk;
   }
-  if (planes.size() != 2) throw dlsm::InputError("wedge: give two --plane DIP/DIPDIR (or --roof for a roof wedge)");
+  if (planes.size() != 2)
+    throw dlsm::InputError("wedge: give two --plane DIP/DIPDIR (or --roof for a roof wedge)");
   double dipA = 0, dipB = 0;
   std::string ddA, ddB;
   dip_dd(planes[0], dipA, ddA);
@@ -188,14 +222,18 @@ int main(int argc, char** argv) {
   long long stop_after = 0;
   auto* run = app.add_subcommand("run", "Run a case file, or resume a run from a checkpoint");
   run->add_option("case", case_file, "case file (TOML)");
-  run->add_option("--checkpoint-every", checkpoint_every,
-                  "write DIR/checkpoint.h5 every N steps (e.g. 1000) or every T simulated seconds (e.g. 0.5s)");
-  run->add_option("--resume", resume, "continue the run saved in this checkpoint (its case and values are used)");
+  run->add_option(
+      "--checkpoint-every", checkpoint_every,
+      "write DIR/checkpoint.h5 every N steps (e.g. 1000) or every T simulated seconds (e.g. 0.5s)");
+  run->add_option("--resume", resume,
+                  "continue the run saved in this checkpoint (its case and values are used)");
   run->add_option("--stop-after", stop_after, "stop after this many steps of the run, writing a checkpoint")
       ->check(CLI::PositiveNumber);
   run->add_option("--out,-o", out_dir, "output directory (default: results/<case name>)");
-  run->add_option("--set,-s", overrides, "override a case value, e.g. --set materials.rock.E=2e9")->take_all();
-  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--set,-s", overrides, "override a case value, e.g. --set materials.rock.E=2e9")
+      ->take_all();
+  run->add_option("--threads,-j", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet,-q", quiet, "no progress output");
 
   auto* check = app.add_subcommand("check", "Validate a case file and build its model without running it");
@@ -204,30 +242,43 @@ int main(int argc, char** argv) {
 
   dlsm::bench::BenchOptions bench_opt;
   std::string bench_json;
-  auto* bench = app.add_subcommand("bench", "Time the full step on a cubic II block of n^3 particles (no case file)");
+  auto* bench =
+      app.add_subcommand("bench", "Time the full step on a cubic II block of n^3 particles (no case file)");
   bench->add_option("--n", bench_opt.n, "particles per side (n^3 particles)")->capture_default_str();
-  bench->add_option("--steps", bench_opt.steps, "timed steps (after one warm-up step)")->capture_default_str();
-  bench->add_option("--threads", bench_opt.threads, "thread counts to run, e.g. 1,2")->capture_default_str()->delimiter(',');
-  bench->add_option("--joints", bench_opt.joint_spacing,
-                    "cut the block by a Mohr-Coulomb joint set (dip 60, dip direction 30) of this spacing, m");
-  bench->add_option("--repeat", bench_opt.repeat, "timed runs per thread count; the best is reported")->capture_default_str();
-  bench->add_option("--json", bench_json, "also write the results to this file (JSON array, one record per thread count)");
+  bench->add_option("--steps", bench_opt.steps, "timed steps (after one warm-up step)")
+      ->capture_default_str();
+  bench->add_option("--threads", bench_opt.threads, "thread counts to run, e.g. 1,2")
+      ->capture_default_str()
+      ->delimiter(',');
+  bench->add_option(
+      "--joints", bench_opt.joint_spacing,
+      "cut the block by a Mohr-Coulomb joint set (dip 60, dip direction 30) of this spacing, m");
+  bench->add_option("--repeat", bench_opt.repeat, "timed runs per thread count; the best is reported")
+      ->capture_default_str();
+  bench->add_option("--json", bench_json,
+                    "also write the results to this file (JSON array, one record per thread count)");
 
   // Friction (or any stage value) sweep from one consolidated state.
   dlsm::SweepOptions sw;
   std::string values_text, bisect_text, criterion = "displacement";
   bool no_plot = false;
-  auto* sweep = app.add_subcommand("sweep", "Run the last stage of a case for several values of one of its keys, "
-                                            "each resumed from the same consolidated checkpoint; bisect for the critical value");
+  auto* sweep =
+      app.add_subcommand("sweep",
+                         "Run the last stage of a case for several values of one of its keys, "
+                         "each resumed from the same consolidated checkpoint; bisect for the critical value");
   sweep->add_option("case", case_file, "case file (TOML)")->required();
-  sweep->add_option("--parameter,-p", sw.parameter, "key of the sweep stage, e.g. stages.1.joints.A.friction")->required();
+  sweep->add_option("--parameter,-p", sw.parameter, "key of the sweep stage, e.g. stages.1.joints.A.friction")
+      ->required();
   sweep->add_option("--values", values_text, "comma-separated values to run, e.g. 30,32,34");
   sweep->add_option("--bisect", bisect_text, "LO:HI bracket (LO unstable, HI stable) for the critical value");
   sweep->add_option("--tolerance", sw.tolerance, "bisection tolerance (default 0.1)");
   sweep->add_option("--monitor", sw.monitor, "monitor judged for stability")->required();
-  sweep->add_option("--criterion", criterion, "displacement (of the monitor during the sweep stage) or velocity (at its end)")
+  sweep
+      ->add_option("--criterion", criterion,
+                   "displacement (of the monitor during the sweep stage) or velocity (at its end)")
       ->check(CLI::IsMember({"displacement", "velocity"}));
-  sweep->add_option("--threshold", sw.threshold, "stable when the criterion is below this (m or m/s)")->required();
+  sweep->add_option("--threshold", sw.threshold, "stable when the criterion is below this (m or m/s)")
+      ->required();
   sweep->add_option("--stage", sw.stage, "the sweep stage, 1-based (default: the last)");
   sweep->add_option("--out,-o", out_dir, "output directory (default: results/<case name>_sweep)");
   sweep->add_option("--set,-s", overrides, "override a case value for every run")->take_all();
@@ -238,20 +289,29 @@ int main(int argc, char** argv) {
   std::vector<std::string> planes;
   double friction = 30, roof_height = 1, unit_weight = 0, sigma_n = 0;
   std::string roof_dips;
-  auto* wedge = app.add_subcommand("wedge", "Analytic critical friction angle of a wedge (Hoek & Bray two-plane wedge, or "
-                                            "the symmetric roof wedge of Goodman et al.)");
-  wedge->add_option("--plane", planes, "DIP/DIPDIR of a plane (twice for a slope wedge, e.g. --plane 40/130 --plane 60/220)");
+  auto* wedge =
+      app.add_subcommand("wedge",
+                         "Analytic critical friction angle of a wedge (Hoek & Bray two-plane wedge, or "
+                         "the symmetric roof wedge of Goodman et al.)");
+  wedge->add_option("--plane", planes,
+                    "DIP/DIPDIR of a plane (twice for a slope wedge, e.g. --plane 40/130 --plane 60/220)");
   wedge->add_option("--friction", friction, "friction angle for the factor of safety, degrees");
   wedge->add_option("--roof", roof_dips, "roof wedge: DIP/DD1,DD2,... (e.g. 60/30,150,270)");
   wedge->add_option("--height", roof_height, "roof wedge height, m");
   wedge->add_option("--unit-weight", unit_weight, "roof wedge unit weight rho g, N/m^3 (e.g. 20000)");
   wedge->add_option("--sigma-n", sigma_n, "roof wedge: compressive normal stress on every face, Pa");
+  std::string roof_stress;
+  wedge->add_option("--stress", roof_stress,
+                    "roof wedge: in-situ stress sxx,syy,szz,syz,sxz,sxy (Pa, tension positive) whose "
+                    "traction, shear included, "
+                    "pre-loads every face (as [stages.initial_stress]); replaces --sigma-n");
 
   CLI11_PARSE(app, argc, argv);
   if (threads > 0) omp_set_num_threads(threads);
 
   try {
-    if (wedge->parsed()) return run_wedge(planes, friction, roof_dips, roof_height, unit_weight, sigma_n);
+    if (wedge->parsed())
+      return run_wedge(planes, friction, roof_dips, roof_height, unit_weight, sigma_n, roof_stress);
     if (sweep->parsed()) {
       sw.criterion = criterion == "velocity" ? dlsm::SweepOptions::Criterion::kVelocity
                                              : dlsm::SweepOptions::Criterion::kDisplacement;
@@ -259,27 +319,37 @@ int main(int argc, char** argv) {
       for (const auto& v : split_numbers(values_text, "--values")) sw.values.push_back(v);
       if (!bisect_text.empty()) {
         const auto c = bisect_text.find(':');
-        if (c == std::string::npos) throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
-        const auto lo = split_numbers(bisect_text.substr(0, c), "--bisect"), hi = split_numbers(bisect_text.substr(c + 1), "--bisect");
-        if (lo.size() != 1 || hi.size() != 1) throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
+        if (c == std::string::npos)
+          throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
+        const auto lo = split_numbers(bisect_text.substr(0, c), "--bisect"),
+                   hi = split_numbers(bisect_text.substr(c + 1), "--bisect");
+        if (lo.size() != 1 || hi.size() != 1)
+          throw dlsm::InputError(fmt::format("--bisect {}: expected LO:HI, e.g. 30:40", bisect_text));
         sw.bracket = std::make_pair(lo[0], hi[0]);
       }
       if (sw.values.empty() && !sw.bracket) throw dlsm::InputError("sweep: give --values, --bisect, or both");
-      sw.out_dir = out_dir.empty() ? std::filesystem::path("results") / (std::filesystem::path(case_file).stem().string() + "_sweep")
+      sw.out_dir = out_dir.empty() ? std::filesystem::path("results") /
+                                         (std::filesystem::path(case_file).stem().string() + "_sweep")
                                    : std::filesystem::path(out_dir);
-      sw.report = [](const std::string& line) { std::printf("%s\n", line.c_str()); std::fflush(stdout); };
+      sw.report = [](const std::string& line) {
+        std::printf("%s\n", line.c_str());
+        std::fflush(stdout);
+      };
       dlsm::log::set_level(dlsm::log::Level::warn);
       const auto r = dlsm::run_sweep(case_file, overrides, sw);
       std::printf("\n%-12s %-14s %-14s %s\n", "value", "displacement", "velocity", "stable");
       auto rows = r.rows;
       std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.value < b.value; });
       for (const auto& row : rows)
-        std::printf("%-12g %-14.4e %-14.4e %s\n", row.value, row.displacement, row.velocity, row.stable ? "yes" : "no");
+        std::printf("%-12g %-14.4e %-14.4e %s\n", row.value, row.displacement, row.velocity,
+                    row.stable ? "yes" : "no");
       if (r.critical)
-        std::printf("critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection runs\n",
-                    *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs);
-      std::printf("consolidation %.1f s, total %.1f s for %zu runs; table in %s\n", r.base_wall_seconds, r.total_wall_seconds,
-                  r.rows.size(), (sw.out_dir / "sweep.csv").c_str());
+        std::printf(
+            "critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection "
+            "runs\n",
+            *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs);
+      std::printf("consolidation %.1f s, total %.1f s for %zu runs; table in %s\n", r.base_wall_seconds,
+                  r.total_wall_seconds, r.rows.size(), (sw.out_dir / "sweep.csv").c_str());
       if (!no_plot) plot_sweep(sw.out_dir);
       return kOk;
     }
@@ -293,8 +363,9 @@ int main(int argc, char** argv) {
     dlsm::io::CaseSpec spec;
     if (run->parsed() && !resume.empty()) {
       if (!case_file.empty())
-        throw dlsm::InputError("--resume: the case comes from the checkpoint; give no case file (--set may change "
-                               "later stages and outputs)");
+        throw dlsm::InputError(
+            "--resume: the case comes from the checkpoint; give no case file (--set may change "
+            "later stages and outputs)");
       const auto header = dlsm::io::read_checkpoint_header(resume);
       spec = dlsm::resume_case(header, overrides, resume);
       opt.resume = resume;
@@ -307,8 +378,8 @@ int main(int argc, char** argv) {
     if (check->parsed()) {
       const auto model = dlsm::build_case_model(spec);
       dlsm::validate_selections(model, spec);
-      std::printf("%s: OK (%d particles, %zu continuum bonds, %zu stages)\n", case_file.c_str(), model.particles.size(),
-                  model.bonds.size(), spec.stages.size());
+      std::printf("%s: OK (%d particles, %zu continuum bonds, %zu stages)\n", case_file.c_str(),
+                  model.particles.size(), model.bonds.size(), spec.stages.size());
       return kOk;
     }
     parse_checkpoint_every(checkpoint_every, opt);

@@ -318,6 +318,57 @@ TEST(WedgeRoof, FormulaMatchesElasticForceBalanceOnThePyramid) {
   EXPECT_LT(total.norm(), 1e-10);  // kN; forces are O(100) kN, so this is round-off
 }
 
+TEST(WedgeRoof, InSituTractionsIncludingShear) {
+  // roof_wedge_insitu pre-loads each face with the full traction sigma . n. Units kN, kPa, m.
+  const std::vector<double> dd = {30, 150, 270};
+  const Pyramid p = roof_pyramid(60, dd, 1.0);
+  const double A = 3.0 * p.face_area_each, W = 20.0 * p.volume;
+  // (a) sigma = -50 I: normal stress 50 on every face, no initial shear: Goodman's Eq. 47 with sigma_n = 50.
+  const RoofInSituResult iso = roof_wedge_insitu(60, dd, 1.0, 20.0, Mat3(-50.0 * Mat3::Identity()));
+  EXPECT_NEAR(iso.weight, W, 1e-12);
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(iso.initial_normal_stress[k], 50.0, 1e-12);
+    EXPECT_NEAR(iso.initial_shear_stress[k], 0.0, 1e-12);
+  }
+  // Same formula from two derivations: differences are round-off of O(100) kN sums.
+  EXPECT_NEAR(iso.critical_friction_deg, roof_wedge_critical_friction(W, 50.0, A, 60), 1e-10);
+  EXPECT_NEAR(
+      iso.critical_friction_deg,
+      roof_wedge_insitu(60, dd, 1.0, 20.0, Mat3(-37.5 * Mat3::Identity())).critical_friction_deg -
+          (roof_wedge_critical_friction(W, 37.5, A, 60) - roof_wedge_critical_friction(W, 50.0, A, 60)),
+      1e-10);
+  // (b) The paper's tensor, horizontal -50, vertical 0: sigma_n = 50 sin^2(60) = 37.5 and an initial shear
+  // 50 sin60 cos60 = 21.65 toward the apex on each face. Dividing Eq. 47's numerator and denominator by
+  // cos(alpha) shows that the result is Eq. 47 with sigma_n = 50, i.e. 34.402, not 35.86 (the value with
+  // sigma_n = 37.5 and the initial shear dropped).
+  const RoofInSituResult ten =
+      roof_wedge_insitu(60, dd, 1.0, 20.0, Mat3(Vec3(-50.0, -50.0, 0.0).asDiagonal()));
+  for (std::size_t k = 0; k < 3; ++k) {
+    EXPECT_NEAR(ten.initial_normal_stress[k], 37.5, 1e-12);
+    EXPECT_NEAR(ten.initial_shear_stress[k], 50.0 * std::sin(60 * kDeg) * std::cos(60 * kDeg), 1e-12);
+    EXPECT_NEAR(ten.face_friction_deg[k], ten.critical_friction_deg, 1e-10);  // symmetric: all faces together
+  }
+  EXPECT_NEAR(ten.critical_friction_deg, roof_wedge_critical_friction(W, 50.0, A, 60), 1e-10);
+  EXPECT_NEAR(ten.critical_friction_deg, 34.402, 5e-4);
+  EXPECT_GT(roof_wedge_critical_friction(W, 37.5, A, 60) - ten.critical_friction_deg, 1.4);
+  // (c) Independent check of (b) by the force balance of the settled wedge: the face forces A t_k and the
+  // weight sum to zero, and each face's traction has the ratio tan(phi_c) at phi_c.
+  Vec3 total(0, 0, -W);
+  for (std::size_t k = 0; k < 3; ++k) {
+    const Vec3 n = plane_normal(60, dd[k]);
+    total += p.face_areas[k] * (-ten.normal_stress[k] * n);
+    EXPECT_NEAR(ten.shear_stress[k] / ten.normal_stress[k], std::tan(ten.critical_friction_deg * kDeg),
+                1e-12);
+  }
+  // The shear parts point up-dip (toward the apex) with vertical component sin(60) each: 3 A/3 tau sin60.
+  total.z() += A * ten.shear_stress[0] * std::sin(60 * kDeg);
+  EXPECT_LT(total.norm(), 1e-10);
+  // (d) No confinement: the faces open under the weight (no compression left), 90.
+  EXPECT_EQ(roof_wedge_insitu(60, dd, 1.0, 20.0, Mat3::Zero()).critical_friction_deg, 90.0);
+  EXPECT_THROW(roof_wedge_insitu(60, dd, 1.0, -1.0, Mat3::Zero()), std::invalid_argument);
+  EXPECT_THROW(roof_wedge_insitu(60, {30, 150}, 1.0, 20.0, Mat3::Zero()), std::invalid_argument);
+}
+
 TEST(WedgeRoof, NoConfinementCannotHold) {
   // sigma_n = 0 (or tension): the denominator sigma_n sum(A) cos(alpha) - W tan(alpha) is <= 0, no friction
   // holds the wedge, and the function returns 90 (the limit of the formula as the denominator -> 0+).

@@ -126,6 +126,36 @@ struct Pyramid {
 // consecutive dip directions (the base would be unbounded).
 Pyramid roof_pyramid(double dip_deg, const std::vector<double>& dip_directions_deg, double height);
 
+// Roof wedge whose joints start from an in-situ stress: every face carries the traction sigma . n of the
+// stress tensor sigma (tension positive), shear included, as `[stages.initial_stress]` pre-loads the joint
+// bonds; the base (the excavated roof z = 0) is free; kn = ks = k on every face. Under its weight W the wedge
+// translates by u and every face spring adds -k A u to its traction (kn = ks makes the springs isotropic), so
+// equilibrium, sum_k A_k sigma n_k - k (sum A) u - W z = 0, gives the face tractions
+//   t_k = sigma n_k - (sum_j A_j sigma n_j - W z) / sum(A)        (independent of k),
+// with sum_j A_j sigma n_j = A_base sigma z (the closed surface). Face k slips when |t_k shear| = (-t_k .
+// n_k) tan(phi). For sigma = -sigma_n I (normal stress only, no initial shear) this is Goodman's corrected
+// Eq. 47 (roof_wedge_critical_friction). For sigma = diag(-sh, -sh, 0) (the paper's tensor: horizontal sh,
+// vertical 0) the faces carry sigma_n = sh sin^2(dip) and an initial shear sh sin(dip) cos(dip) toward the
+// apex, and the result equals Eq. 47 with sigma_n = sh (not with sh sin^2(dip)).
+struct RoofInSituResult {
+  double critical_friction_deg = 0;           // the largest of the faces' slip angles (90 when a face opens)
+  double weight = 0;                          // W = unit weight x volume, N
+  std::vector<double> normal_stress;          // -t_k . n_k after the wedge settles, Pa (compression > 0)
+  std::vector<double> shear_stress;           // |t_k shear| after it settles, Pa
+  std::vector<double> initial_normal_stress;  // -n_k . sigma . n_k, Pa
+  std::vector<double> initial_shear_stress;   // |sigma n_k - (n_k . sigma n_k) n_k|, Pa
+  std::vector<double> face_friction_deg;      // atan(shear / normal) of each face (90 if it opens)
+};
+
+// The faces are those of roof_pyramid(dip, dip_directions, height) (results in the order of the dip
+// directions given). The translation-only settlement is exact for a symmetric wedge under a stress that
+// shares its symmetry (equal faces, evenly spaced dip directions, sigma = diag(sh, sh, sv)); then all faces
+// slip together and the result is the critical angle. Otherwise it is the angle at which the first face
+// reaches its Coulomb limit. Throws std::invalid_argument as roof_pyramid, and for unit_weight < 0 or a
+// non-finite stress.
+RoofInSituResult roof_wedge_insitu(double dip_deg, const std::vector<double>& dip_directions_deg,
+                                   double height, double unit_weight, const Mat3& sigma);
+
 // One-paragraph, printing-free description of a wedge result (mode, reactions, intersection, FOS, phi_c).
 std::string describe(const WedgeResult& r);
 

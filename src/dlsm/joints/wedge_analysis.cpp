@@ -249,6 +249,44 @@ Pyramid roof_pyramid(double dip_deg, const std::vector<double>& dip_directions_d
   return p;
 }
 
+RoofInSituResult roof_wedge_insitu(double dip_deg, const std::vector<double>& dip_directions_deg,
+                                   double height, double unit_weight, const Mat3& sigma) {
+  const Pyramid p = roof_pyramid(dip_deg, dip_directions_deg, height);
+  if (!(unit_weight >= 0.0) || !std::isfinite(unit_weight))
+    throw std::invalid_argument(
+        fmt::format("roof_wedge_insitu: unit weight must be >= 0 and finite, got {}", unit_weight));
+  if (!sigma.allFinite()) throw std::invalid_argument("roof_wedge_insitu: the stress must be finite");
+  RoofInSituResult r;
+  r.weight = unit_weight * p.volume;
+  const std::size_t n = dip_directions_deg.size();
+  std::vector<Vec3> normals(n);
+  double total_area = 0;
+  Vec3 insitu_force = Vec3::Zero();  // sum_k A_k sigma n_k
+  for (std::size_t k = 0; k < n; ++k) {
+    normals[k] = plane_normal(dip_deg, dip_directions_deg[k]);
+    total_area += p.face_areas[k];
+    insitu_force += p.face_areas[k] * (sigma * normals[k]);
+  }
+  // k u = (sum_j A_j sigma n_j + weight vector) / sum(A), weight vector = -W z.
+  const Vec3 ku = (insitu_force - Vec3(0, 0, r.weight)) / total_area;
+  auto split = [](const Vec3& t, const Vec3& nk, double& normal, double& shear) {
+    normal = -t.dot(nk);
+    shear = (t - t.dot(nk) * nk).norm();
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    double sn0 = 0, tau0 = 0, sn = 0, tau = 0;
+    split(sigma * normals[k], normals[k], sn0, tau0);
+    split(sigma * normals[k] - ku, normals[k], sn, tau);
+    r.initial_normal_stress.push_back(sn0);
+    r.initial_shear_stress.push_back(tau0);
+    r.normal_stress.push_back(sn);
+    r.shear_stress.push_back(tau);
+    r.face_friction_deg.push_back(sn > 0.0 ? deg(std::atan2(tau, sn)) : 90.0);
+    r.critical_friction_deg = std::max(r.critical_friction_deg, r.face_friction_deg.back());
+  }
+  return r;
+}
+
 std::string to_string(WedgeResult::Mode mode) {
   switch (mode) {
     case WedgeResult::Mode::kBothPlanes:
