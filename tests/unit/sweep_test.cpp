@@ -77,6 +77,22 @@ TEST(WedgeCommand, PrintsTheAnalyticCriticalAngles) {
       run_dlsm("wedge --roof 60/30,150,270 --height 1 --unit-weight 20000 --sigma-n 50000", dir / "log2");
   ASSERT_EQ(b.exit_code, 0) << b.output;
   EXPECT_NE(b.output.find("34.40"), std::string::npos) << b.output;  // design notes: 34.402
+  // Faces pre-loaded with the traction of the paper's tensor (shear included): 34.402 again (see
+  // WedgeRoof.InSituTractionsIncludingShear); with sigma_n = 0.0375 MPa and no shear: 35.86.
+  const auto c = run_dlsm(
+      "wedge --roof 60/30,150,270 --height 1 --unit-weight 20000 --stress -5e4,-5e4,0,0,0,0", dir / "log3");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_NE(c.output.find("kn = ks): 34.40"), std::string::npos) << c.output;
+  EXPECT_NE(c.output.find("in-situ normal 37500 Pa, shear 21650.6 Pa"), std::string::npos) << c.output;
+  const auto d = run_dlsm(
+      "wedge --roof 60/30,150,270 --height 1 --unit-weight 20000 --stress -3.75e4,-3.75e4,-3.75e4,0,0,0",
+      dir / "log4");
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_NE(d.output.find("kn = ks): 35.86"), std::string::npos) << d.output;  // design notes: 35.86
+  const auto e =
+      run_dlsm("wedge --roof 60/30,150,270 --height 1 --unit-weight 20000 --stress 1,2,3", dir / "log5");
+  EXPECT_EQ(e.exit_code, 2) << e.output;
+  EXPECT_NE(e.output.find("expected 6 comma-separated components"), std::string::npos) << e.output;
   std::filesystem::remove_all(dir);
 }
 
