@@ -319,6 +319,16 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
     smin = std::min(smin, s);
     smax = std::max(smax, s);
   }
+  // Offsets are counted in spacings from the point: far from the box, k * spacing no longer locates a plane
+  // (and k += 1 stops advancing beyond 2^53: a fuzzer found that hang). 1e9 spacings keeps the planes'
+  // positions to ~1e-7 of a spacing.
+  constexpr double kMaxSpacingsAway = 1e9;
+  const double far = std::max(std::abs(smin), std::abs(smax));
+  if (!(far / spacing <= kMaxSpacingsAway))
+    throw std::invalid_argument(fmt::format(
+        "joint_set '{}': the point is {:.3g} m from the model's box, {:.3g} spacings; expected within {:.0e} "
+        "spacings (farther, the planes' positions lose their precision)",
+        base_name, far, far / spacing, kMaxSpacingsAway));
   const double lower = std::max(smin, options.offset_min);
   const double upper = std::min(smax, options.offset_max);
   std::vector<JointSurface> out;
@@ -331,8 +341,9 @@ std::vector<JointSurface> joint_set(const std::string& base_name, double dip_deg
                     k_hi - k_lo + 1, kMaxPlanes));
   // Planes that merely touch a face, an edge or a corner of the box cut nothing inside it.
   const double touch = 1e-9 * (hi - lo).norm();
-  for (double k = k_lo; k <= k_hi; k += 1.0) {
-    const double s = k * spacing;
+  const auto planes = static_cast<long long>(k_hi - k_lo + 1);
+  for (long long m = 0; m < planes; ++m) {
+    const double s = (k_lo + static_cast<double>(m)) * spacing;
     if (s - smin <= touch || smax - s <= touch) continue;
     std::vector<Triangle> tris = plane_in_box(dip_deg, dipdir_deg, point + s * n, lo, hi);
     if (tris.empty()) continue;
