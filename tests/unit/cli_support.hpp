@@ -1,14 +1,17 @@
 // Runs the dlsm program from tests and reads what it wrote.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace dlsm::testing {
 
@@ -47,6 +50,52 @@ inline std::string example(const std::string& rel) {
 
 inline nlohmann::json summary(const std::filesystem::path& out) {
   return nlohmann::json::parse(read_file(out / "summary.json"));
+}
+
+// A number of a toml view (e.g. of resolved.toml); a missing one fails the test and reads NaN.
+template <class View>
+double toml_number(const View& v) {
+  const auto d = v.template value<double>();
+  EXPECT_TRUE(d.has_value()) << "missing number in resolved.toml";
+  return d.value_or(NAN);
+}
+
+// A CSV file written by dlsm (history.csv, broken_bonds.csv): every cell as text and as a number (strtod;
+// text such as a stage name reads 0). A row with another cell count than the header (a line cut short) is
+// left out.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> text;
+  std::vector<std::vector<double>> values;
+  std::size_t rows() const { return values.size(); }
+  std::size_t col(const std::string& name) const {
+    for (std::size_t k = 0; k < header.size(); ++k)
+      if (header[k] == name) return k;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+  double at(std::size_t row, const std::string& name) const { return values[row][col(name)]; }
+  const std::string& cell(std::size_t row, const std::string& name) const { return text[row][col(name)]; }
+};
+
+inline Csv read_csv(const std::filesystem::path& file) {
+  Csv c;
+  std::istringstream is(read_file(file));
+  std::string line, cell;
+  std::getline(is, line);
+  std::istringstream hs(line);
+  while (std::getline(hs, cell, ',')) c.header.push_back(cell);
+  while (std::getline(is, line)) {
+    std::istringstream ls(line);
+    std::vector<std::string> row;
+    while (std::getline(ls, cell, ',')) row.push_back(cell);
+    if (row.size() != c.header.size()) continue;
+    std::vector<double> numbers;
+    for (const std::string& t : row) numbers.push_back(std::strtod(t.c_str(), nullptr));
+    c.text.push_back(std::move(row));
+    c.values.push_back(std::move(numbers));
+  }
+  return c;
 }
 
 }  // namespace dlsm::testing

@@ -55,39 +55,16 @@ TEST(ExampleUniaxial, RecoversYoungsModulusAndPoissonsRatio) {
 namespace dlsm {
 namespace {
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::size_t col(const std::string& name) const {
-    for (std::size_t k = 0; k < header.size(); ++k)
-      if (header[k] == name) return k;
-    throw std::runtime_error("no column " + name);
-  }
-};
-
-Csv read_history(const std::filesystem::path& file) {
-  Csv c;
-  std::istringstream is(testing::read_file(file));
-  std::string line, cell;
-  std::getline(is, line);
-  std::istringstream hs(line);
-  while (std::getline(hs, cell, ',')) c.header.push_back(cell);
-  while (std::getline(is, line)) {
-    std::istringstream ls(line);
-    std::vector<double> row;
-    while (std::getline(ls, cell, ',')) row.push_back(std::strtod(cell.c_str(), nullptr));  // stage name -> 0
-    c.rows.push_back(row);
-  }
-  return c;
-}
+using testing::Csv;
+using testing::read_csv;
 
 // Time at which column `name` first reaches `level`, linearly interpolated between history rows.
 double crossing_time(const Csv& h, const std::string& name, double level) {
   const auto t = h.col("time"), u = h.col(name);
-  for (std::size_t k = 1; k < h.rows.size(); ++k)
-    if (h.rows[k][u] >= level) {
-      const double a = h.rows[k - 1][u], b = h.rows[k][u];
-      return h.rows[k - 1][t] + (level - a) / (b - a) * (h.rows[k][t] - h.rows[k - 1][t]);
+  for (std::size_t k = 1; k < h.rows(); ++k)
+    if (h.values[k][u] >= level) {
+      const double a = h.values[k - 1][u], b = h.values[k][u];
+      return h.values[k - 1][t] + (level - a) / (b - a) * (h.values[k][t] - h.values[k - 1][t]);
     }
   return NAN;
 }
@@ -108,7 +85,7 @@ TEST(ExamplePWave, PulseTravelsAtPWaveSpeed) {
   const auto* fix = input["stages"][0]["fix"].as_array()->get(1)->as_table();
   const double v0 = (*fix)["velocity"][2].value<double>().value();
   const double T = (*fix)["time_function"]["duration"].value<double>().value();
-  const Csv h = read_history(dir / "history.csv");
+  const Csv h = read_csv(dir / "history.csv");
   const double ta = crossing_time(h, "near.uz", 0.25 * v0 * T),
                tb = crossing_time(h, "far.uz", 0.25 * v0 * T);
   const auto s = summary(dir);
@@ -159,8 +136,8 @@ TEST(Stability, RunawayStepStopsWithClearMessageAndKeepsOutputs) {
   EXPECT_NE(r.output.find("safety_factor"), std::string::npos) << r.output;
   const auto s = summary(dir);
   EXPECT_EQ(s["status"], "unstable");
-  const Csv h = read_history(dir / "history.csv");
-  EXPECT_GE(h.rows.size(), 1u);
+  const Csv h = read_csv(dir / "history.csv");
+  EXPECT_GE(h.rows(), 1u);
   EXPECT_TRUE(std::filesystem::exists(dir / "resolved.toml"));
   std::filesystem::remove_all(dir);
 }

@@ -21,45 +21,9 @@ using testing::run_dlsm;
 using testing::summary;
 using testing::temp_dir;
 
-template <class View>
-double num(const View& v) {
-  if (auto d = v.template value<double>()) return *d;
-  ADD_FAILURE() << "missing number in resolved.toml";
-  return NAN;
-}
-
-// history.csv with the stage column kept as text.
-struct History {
-  std::vector<std::string> header;
-  std::vector<std::string> stage;
-  std::vector<std::vector<double>> rows;
-  std::size_t col(const std::string& name) const {
-    for (std::size_t k = 0; k < header.size(); ++k)
-      if (header[k] == name) return k;
-    ADD_FAILURE() << "history.csv has no column " << name;
-    return 0;
-  }
-};
-
-History read_history(const std::filesystem::path& file) {
-  History h;
-  std::istringstream is(testing::read_file(file));
-  std::string line, cell;
-  std::getline(is, line);
-  std::istringstream hs(line);
-  while (std::getline(hs, cell, ',')) h.header.push_back(cell);
-  const std::size_t stage_col = h.col("stage");
-  while (std::getline(is, line)) {
-    std::istringstream ls(line);
-    std::vector<double> row;
-    for (std::size_t k = 0; std::getline(ls, cell, ','); ++k) {
-      if (k == stage_col) h.stage.push_back(cell);
-      row.push_back(k == stage_col ? 0.0 : std::strtod(cell.c_str(), nullptr));
-    }
-    h.rows.push_back(row);
-  }
-  return h;
-}
+using testing::Csv;
+using testing::read_csv;
+using testing::toml_number;
 
 // ---------------------------------------------------------------------------------------------------------
 // 3.1: u = (L - d) p / E + p / kn^J (Eq. 44) for kn^J = ks^J = 10, 50, 100, 1000 MPa/m. CI runs d = 0.5 m
@@ -80,11 +44,12 @@ TEST(ExampleJointedBlock, TopDisplacementMatchesEq44AndCutAreaAddsUp) {
     const auto r = run_dlsm(args.str(), dir / "log.txt");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto in = toml::parse_file((dir / "resolved.toml").string());
-    const double E = num(in["materials"]["rock"]["E"]);
-    const double d = num(in["lattice"]["particle_size"]);
-    const double kn_in = num(in["joints"][0]["kn"]);
-    const double p = num(in["stages"][0]["pressure"][0]["value"]);
-    const double L = num(in["bodies"][0]["box"]["max"][2]) - num(in["bodies"][0]["box"]["min"][2]);
+    const double E = toml_number(in["materials"]["rock"]["E"]);
+    const double d = toml_number(in["lattice"]["particle_size"]);
+    const double kn_in = toml_number(in["joints"][0]["kn"]);
+    const double p = toml_number(in["stages"][0]["pressure"][0]["value"]);
+    const double L =
+        toml_number(in["bodies"][0]["box"]["max"][2]) - toml_number(in["bodies"][0]["box"]["min"][2]);
     const double analytic = (L - d) * p / E + p / kn_in;
     const auto s = summary(dir);
     const auto& m = s["monitors"];
@@ -97,7 +62,8 @@ TEST(ExampleJointedBlock, TopDisplacementMatchesEq44AndCutAreaAddsUp) {
 
     // [derived.joints.joint]: sum of A^D over the cut bonds vs the joint's area inside the model (100 m^2).
     const auto jt = in["derived"]["joints"]["joint"];
-    const double represented = num(jt["represented_area"]), in_model = num(jt["area_in_model"]);
+    const double represented = toml_number(jt["represented_area"]),
+                 in_model = toml_number(jt["area_in_model"]);
     EXPECT_GT(in_model, 0.0);
     EXPECT_NEAR(represented / in_model, 1.0, 0.01)
         << "represented " << represented << ", in model " << in_model;
@@ -127,29 +93,30 @@ SlideRun run_sliding_block(double settle_friction, double friction, const std::f
   SlideRun out;
   const auto in = toml::parse_file((dir / "resolved.toml").string());
   // Gravity is set in stage 0 and inherited by the slide; the table is horizontal and gravity tilted.
-  const double gx = num(in["stages"][0]["gravity"][0]), gz = num(in["stages"][0]["gravity"][2]);
+  const double gx = toml_number(in["stages"][0]["gravity"][0]),
+               gz = toml_number(in["stages"][0]["gravity"][2]);
   const double g = std::hypot(gx, gz), alpha = std::atan2(gx, -gz);
-  const double phi = num(in["stages"][1]["joints"]["base"]["friction"]) * std::numbers::pi / 180.0;
+  const double phi = toml_number(in["stages"][1]["joints"]["base"]["friction"]) * std::numbers::pi / 180.0;
   out.accel = g * (std::sin(alpha) - std::tan(phi) * std::cos(alpha));
 
-  const History h = read_history(dir / "history.csv");
+  const Csv h = read_csv(dir / "history.csv");
   const std::size_t ct = h.col("time"), cu = h.col("block.ux"), cy = h.col("block.uy"),
                     cz = h.col("block.uz");
-  std::size_t first = h.rows.size();
-  for (std::size_t k = 0; k < h.rows.size(); ++k) {
-    const auto& row = h.rows[k];
+  std::size_t first = h.rows();
+  for (std::size_t k = 0; k < h.rows(); ++k) {
+    const auto& row = h.values[k];
     out.max_abs_u_total =
         std::max(out.max_abs_u_total, std::sqrt(row[cu] * row[cu] + row[cy] * row[cy] + row[cz] * row[cz]));
-    if (h.stage[k] == "slide" && first == h.rows.size()) first = k;
+    if (h.cell(k, "stage") == "slide" && first == h.rows()) first = k;
   }
   EXPECT_GT(first, 0u) << "no slide rows in history.csv";
-  if (first == 0 || first == h.rows.size()) return out;
+  if (first == 0 || first == h.rows()) return out;
   // The last "settle" row is written at the end of that stage: the release.
-  out.t0 = h.rows[first - 1][ct];
-  out.u0 = h.rows[first - 1][cu];
-  for (std::size_t k = first - 1; k < h.rows.size(); ++k) {
-    out.t.push_back(h.rows[k][ct] - out.t0);
-    out.u.push_back(h.rows[k][cu] - out.u0);
+  out.t0 = h.values[first - 1][ct];
+  out.u0 = h.values[first - 1][cu];
+  for (std::size_t k = first - 1; k < h.rows(); ++k) {
+    out.t.push_back(h.values[k][ct] - out.t0);
+    out.u.push_back(h.values[k][cu] - out.u0);
   }
   return out;
 }
@@ -186,7 +153,7 @@ TEST(ExampleSlidingBlock, BlockStaysAtRestWhenFrictionExceedsSlope) {
   const SlideRun s = run_sliding_block(50.0, 50.0, dir);
   ASSERT_LT(s.accel, 0.0);
   const auto in = toml::parse_file((dir / "resolved.toml").string());
-  const double d = num(in["lattice"]["particle_size"]);
+  const double d = toml_number(in["lattice"]["particle_size"]);
   double max_slide = 0;
   for (double u : s.u) max_slide = std::max(max_slide, std::abs(u));
   std::printf(
@@ -198,7 +165,7 @@ TEST(ExampleSlidingBlock, BlockStaysAtRestWhenFrictionExceedsSlope) {
   EXPECT_LT(s.max_abs_u_total, 0.01 * d);
   // The block's joint is its footprint: the cut bonds represent exactly that area.
   const auto jt = in["derived"]["joints"]["base"];
-  EXPECT_NEAR(num(jt["represented_area"]) / num(jt["area_in_model"]), 1.0, 0.01);
+  EXPECT_NEAR(toml_number(jt["represented_area"]) / toml_number(jt["area_in_model"]), 1.0, 0.01);
   std::filesystem::remove_all(dir);
 }
 

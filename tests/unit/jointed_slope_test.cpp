@@ -27,42 +27,9 @@ using testing::run_dlsm;
 using testing::summary;
 using testing::temp_dir;
 
-template <class View>
-double num(const View& v) {
-  if (auto d = v.template value<double>()) return *d;
-  ADD_FAILURE() << "missing number in resolved.toml";
-  return NAN;
-}
-
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::size_t col(const std::string& name) const {
-    for (std::size_t k = 0; k < header.size(); ++k)
-      if (header[k] == name) return k;
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-  double at(std::size_t row, const std::string& name) const {
-    return std::strtod(rows[row][col(name)].c_str(), nullptr);
-  }
-};
-
-Csv read_csv(const std::filesystem::path& file) {
-  Csv c;
-  std::istringstream is(testing::read_file(file));
-  std::string line, cell;
-  std::getline(is, line);
-  std::istringstream hs(line);
-  while (std::getline(hs, cell, ',')) c.header.push_back(cell);
-  while (std::getline(is, line)) {
-    std::istringstream ls(line);
-    std::vector<std::string> row;
-    while (std::getline(ls, cell, ',')) row.push_back(cell);
-    if (row.size() == c.header.size()) c.rows.push_back(row);
-  }
-  return c;
-}
+using testing::Csv;
+using testing::read_csv;
+using testing::toml_number;
 
 TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) {
   const auto dir = temp_dir("jointed_slope");
@@ -76,23 +43,24 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = summary(dir);
   const auto in = toml::parse_file((dir / "resolved.toml").string());
-  const double d = num(in["lattice"]["particle_size"]);
-  const double z_base = num(in["bodies"][1]["box"]["min"][2]);  // foot of the columns (top of the toe)
-  const double z_crest = num(in["bodies"][1]["box"]["max"][2]);
+  const double d = toml_number(in["lattice"]["particle_size"]);
+  const double z_base =
+      toml_number(in["bodies"][1]["box"]["min"][2]);  // foot of the columns (top of the toe)
+  const double z_crest = toml_number(in["bodies"][1]["box"]["max"][2]);
   const double height = z_crest - z_base;  // slope height, 0.33 m
 
   const Csv h = read_csv(dir / "history.csv");
-  ASSERT_GT(h.rows.size(), 10u);
-  const std::size_t last = h.rows.size() - 1;
+  ASSERT_GT(h.rows(), 10u);
+  const std::size_t last = h.rows() - 1;
   const double ux_a = h.at(last, "A.ux"), ux_mid = h.at(last, "A_mid.ux"), ux_base = h.at(last, "A_base.ux");
   const double ux_b = h.at(last, "B.ux"), ux_toe = h.at(last, "toe.ux");
 
   // Gravity of the ramp at time t, and the first history row with a broken block bond.
-  const double g_end = std::abs(num(in["stages"][0]["gravity"][2]));
-  const double ramp = num(in["stages"][0]["gravity_ramp"]["duration"]);
+  const double g_end = std::abs(toml_number(in["stages"][0]["gravity"][2]));
+  const double ramp = toml_number(in["stages"][0]["gravity_ramp"]["duration"]);
   auto g_at = [&](double t) { return g_end * std::min(t / ramp, 1.0); };
   long first_break = -1;
-  for (std::size_t k = 0; k < h.rows.size() && first_break < 0; ++k)
+  for (std::size_t k = 0; k < h.rows() && first_break < 0; ++k)
     if (h.at(k, "broken_continuum") > 0) first_break = static_cast<long>(k);
 
   const Csv b = read_csv(dir / "broken_bonds.csv");
@@ -100,19 +68,19 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
   // Band at the columns' bases: the lowest tenth of the slope's height (and the bonds that cross from the
   // columns into the toe, within d below it).
   const double band = 0.1 * height;
-  for (std::size_t k = 0; k < b.rows.size(); ++k) {
-    if (b.rows[k][b.col("kind")] != "continuum") continue;
+  for (std::size_t k = 0; k < b.rows(); ++k) {
+    if (b.cell(k, "kind") != "continuum") continue;
     ++continuum;
-    if (b.rows[k][b.col("mode")] == "tension") ++tension;
+    if (b.cell(k, "mode") == "tension") ++tension;
     const double z = b.at(k, "z");
     if (z >= z_base - d && z <= z_base + band) ++in_band;
   }
   // The band's share of the slope's cross-section, a trapezoid from the back (x = 0) to the face, which
   // passes through the crest (x_c, z_crest) with outward normal (sin b, 0, cos b), b = 61 deg:
   // width(z) = x_c + (z_crest - z) tan b, so its area below z_base + dz is x_foot dz - dz^2 tan(b) / 2.
-  const double x_c = num(in["bodies"][1]["halfspaces"][0]["point"][0]);
-  const double tan_b = num(in["bodies"][1]["halfspaces"][0]["normal"][2]) /
-                       num(in["bodies"][1]["halfspaces"][0]["normal"][0]);  // 1 / tan(61 deg)
+  const double x_c = toml_number(in["bodies"][1]["halfspaces"][0]["point"][0]);
+  const double tan_b = toml_number(in["bodies"][1]["halfspaces"][0]["normal"][2]) /
+                       toml_number(in["bodies"][1]["halfspaces"][0]["normal"][0]);  // 1 / tan(61 deg)
   const double x_foot = x_c + height * tan_b;
   auto area_below = [&](double dz) { return x_foot * dz - dz * dz * tan_b / 2; };
   const double band_share = area_below(band) / area_below(height);
@@ -138,7 +106,8 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
   ASSERT_GE(first_break, 0) << "no block bond broke";
   const double g_first = g_at(h.at(static_cast<std::size_t>(first_break), "time"));
   const double ux_first = h.at(static_cast<std::size_t>(first_break), "A.ux");
-  const double rho = num(in["materials"]["rock"]["density"]), E = num(in["materials"]["rock"]["E"]);
+  const double rho = toml_number(in["materials"]["rock"]["density"]),
+               E = toml_number(in["materials"]["rock"]["E"]);
   const double scale = rho * g_end * height * height / E;
   std::printf(
       "first block bond broke at %.1f g (crest ux %.4g m); end %.1f g; (ux/g)_end / (ux/g)_first = %.3f; "

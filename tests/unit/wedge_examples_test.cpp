@@ -45,12 +45,7 @@ SweepOutcome sweep(const std::string& case_rel, const std::string& args, const s
   return o;
 }
 
-template <class View>
-double number(const View& v) {
-  const auto d = v.template value<double>();
-  EXPECT_TRUE(d.has_value()) << "missing number in resolved.toml";
-  return d.value_or(NAN);
-}
+using testing::toml_number;
 
 // 3.3: Hoek & Bray wedge of planes 40/130 and 60/220 under vertical gravity. At d = 0.2 m (1000 particles,
 // 24 in the wedge) the bracket 32:35 is bisected to 0.375 deg (3 runs after its two ends).
@@ -74,7 +69,7 @@ TEST(WedgeExamples, SlopeWedgeCriticalAngleOnACoarseLattice) {
   ASSERT_FALSE(std::isnan(o.critical));
   // The analytic reference from the case's own gravity (the planes are the mesh's, see the case file).
   const auto g = o.resolved["stages"][0]["gravity"];
-  const Vec3 gravity(number(g[0]), number(g[1]), number(g[2]));
+  const Vec3 gravity(toml_number(g[0]), toml_number(g[1]), toml_number(g[2]));
   const double analytic = analysis::critical_friction_two_plane(40, 130, 60, 220, gravity);
   std::printf("3.3 at d = 0.2 m: critical in (%.3f, %.3f] deg, analytic %.3f deg, error %+.2f %%, %d runs\n",
               o.largest_unstable, o.critical, analytic, 100 * (o.critical - analytic) / analytic,
@@ -105,13 +100,13 @@ TEST(WedgeExamples, RoofWedgeCriticalAngleOnACoarseLattice) {
                                dir);
   ASSERT_FALSE(std::isnan(o.critical));
   const auto& r = o.resolved;
-  const double rho = number(r["materials"]["rock"]["density"]);
-  const double g = -number(r["stages"][0]["gravity"][2]);
+  const double rho = toml_number(r["materials"]["rock"]["density"]);
+  const double g = -toml_number(r["stages"][0]["gravity"][2]);
   const auto s = r["stages"][0]["initial_stress"]["stress"];
   // stress = [sxx, syy, szz, syz, sxz, sxy]
   Mat3 sigma;
-  sigma << number(s[0]), number(s[5]), number(s[4]), number(s[5]), number(s[1]), number(s[3]), number(s[4]),
-      number(s[3]), number(s[2]);
+  sigma << toml_number(s[0]), toml_number(s[5]), toml_number(s[4]), toml_number(s[5]), toml_number(s[1]),
+      toml_number(s[3]), toml_number(s[4]), toml_number(s[3]), toml_number(s[2]);
   const double analytic =
       analysis::roof_wedge_insitu(60, {30, 150, 270}, 1.0, rho * g, sigma).critical_friction_deg;
   std::printf("3.4 at d = 0.2 m: critical in (%.3f, %.3f] deg, analytic %.3f deg, error %+.2f %%, %d runs\n",
