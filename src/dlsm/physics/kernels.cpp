@@ -35,11 +35,7 @@ void compute_moment_inverse(Particles& p, const ContinuumBonds& b) {
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t parity = 0; parity < 2; ++parity)
     for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
-      if (parity == 0) {
-        const auto [first, last] = even_slab_particles(sl, s, n);
-        std::fill(p.moment_inv.begin() + static_cast<std::ptrdiff_t>(first),
-                  p.moment_inv.begin() + static_cast<std::ptrdiff_t>(last), Sym3{});
-      }
+      if (parity == 0) zero_even_slab(p.moment_inv, sl, s, Sym3{});
       for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1; ++e) {
         if (b.state[e] != kIntact) continue;
         const auto& g = b.directions[b.dir[e]];
@@ -75,16 +71,11 @@ std::vector<Sym3> virial_to_stress(const Particles& p, const std::vector<Mat3>& 
 // (M^-1 symmetric): each bond adds sym(du w^T), w = M^-1 dx, to both its particles' strain directly. One
 // sweep, no Mat3 scratch per particle, strain zeroed by the even slab that writes it first.
 void compute_strain(Particles& p, const ContinuumBonds& b) {
-  const std::size_t n = p.x0.size();
   const auto& sl = b.slabs;
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t parity = 0; parity < 2; ++parity)
     for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
-      if (parity == 0) {
-        const auto [first, last] = even_slab_particles(sl, s, n);
-        std::fill(p.strain.begin() + static_cast<std::ptrdiff_t>(first),
-                  p.strain.begin() + static_cast<std::ptrdiff_t>(last), Sym3{});
-      }
+      if (parity == 0) zero_even_slab(p.strain, sl, s, Sym3{});
       // Bonds are stored by i (then j): the run of bonds of one i reads u_i once and sums its share of
       // G_i in registers; sym(G M^-1) is added once at the end of the run.
       for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1;) {

@@ -40,6 +40,15 @@ inline std::pair<std::size_t, std::size_t> even_slab_particles(const BondSlabs& 
   return {first, last};
 }
 
+// Sets the values of the particles the even slab s writes first (even_slab_particles) to `zero`: every
+// per-particle sum is cleared by the slab that starts it, inside the sweep.
+template <class T>
+void zero_even_slab(std::vector<T>& values, const BondSlabs& sl, std::size_t s, const T& zero) {
+  const auto [first, last] = even_slab_particles(sl, s, values.size());
+  std::fill(values.begin() + static_cast<std::ptrdiff_t>(first),
+            values.begin() + static_cast<std::ptrdiff_t>(last), zero);
+}
+
 // Calls fn(e) for every bond of b (continuum or joint bonds), slab by slab, in parallel over the slabs of
 // one parity.
 template <class Bonds, class Fn>
@@ -104,11 +113,8 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
     for (std::size_t parity = 0; parity < 2; ++parity)
       for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
         if (parity == 0) {
-          const auto [first, last] = even_slab_particles(sl, s, n);
-          for (std::size_t k = first; k < last; ++k) p.f[k].setZero();
-          if (magnitude)
-            std::fill(magnitude->begin() + static_cast<std::ptrdiff_t>(first),
-                      magnitude->begin() + static_cast<std::ptrdiff_t>(last), 0.0);
+          zero_even_slab(p.f, sl, s, Vec3(Vec3::Zero()));
+          if (magnitude) zero_even_slab(*magnitude, sl, s, 0.0);
         }
         // The run of bonds of one i (stored by i, then j) reads u_i and eps_i once and sums F_i in
         // registers, written once at the end of the run.
