@@ -51,9 +51,11 @@ class ProgressPrinter {
     if (p.stage_index != stage_) {
       stage_ = p.stage_index;
       stage_start_ = p.elapsed_seconds;
+      frac_start_ = std::max(frac, 0.0);  // a resumed run enters its stage part-way
     }
     const double stage_elapsed = p.elapsed_seconds - stage_start_;
-    const double eta = frac > 0.01 ? stage_elapsed * (1 - frac) / frac : -1;
+    const double done_here = frac - frac_start_;
+    const double eta = done_here > 0.01 ? stage_elapsed * (1 - frac) / done_here : -1;
     const std::string head = fmt::format("[{}/{}] {}", p.stage_index + 1, p.stage_count, p.stage);
     if (tty_) {
       const int width = 30;
@@ -74,7 +76,7 @@ class ProgressPrinter {
  private:
   bool tty_, quiet_;
   int stage_ = -1;
-  double stage_start_ = 0, last_line_ = 0;
+  double stage_start_ = 0, frac_start_ = 0, last_line_ = 0;
 };
 
 std::atomic<bool> g_stop{false};

@@ -101,9 +101,9 @@ void expect_valid_slabs(const Bonds& b, std::size_t n_particles) {
 
 TEST(Lattice, SlabsSeparateBondsOfOneParity) {
   // 20 x 12 x 14 = 3360 particles: the widest bond (edge bond (0, 1, 1)) spans 20 * 12 + 20 = 260 indices,
-  // so 13 slabs.
+  // rounded up to a multiple of the 8 block lanes: 264, so 13 slabs.
   const Model m = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
-  EXPECT_EQ(m.bonds.slabs.width, 260u);
+  EXPECT_EQ(m.bonds.slabs.width, 264u);
   EXPECT_EQ(m.bonds.slabs.count(), 13u);
   expect_valid_slabs(m.bonds, static_cast<std::size_t>(m.particles.size()));
 

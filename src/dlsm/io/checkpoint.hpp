@@ -12,7 +12,7 @@
 
 namespace dlsm::io {
 
-inline constexpr int kCheckpointVersion = 1;
+inline constexpr int kCheckpointVersion = 2;  // 2: continuum bonds stored in lane-block order
 
 struct SeriesEntry {
   double time;

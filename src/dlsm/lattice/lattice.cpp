@@ -1,6 +1,7 @@
 #include "dlsm/lattice/lattice.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -240,6 +241,7 @@ BondSlabs slab_partition(const std::vector<Index>& bi, const std::vector<Index>&
     DLSM_CHECK(c < n, "bond to a particle index beyond the particle count");
     width = std::max(width, c - a);
   }
+  width = (width + kBlockLanes - 1) / kBlockLanes * kBlockLanes;  // chunks of lanes never straddle slabs
   BondSlabs sl;
   sl.width = width;
   const std::size_t nslabs = std::max<std::size_t>(1, (n + width - 1) / width);
@@ -263,9 +265,9 @@ BondSlabs slab_partition(const std::vector<Index>& bi, const std::vector<Index>&
   return sl;
 }
 
-void slab_bonds(ContinuumBonds& b, Index n_particles) {
-  std::vector<std::uint32_t> order;
-  b.slabs = slab_partition(b.i, b.j, n_particles, order);
+namespace {
+
+void apply_bond_order(ContinuumBonds& b, std::vector<std::uint32_t>& order) {
   if (order.empty()) return;
   apply_order(b.i, order);
   apply_order(b.j, order);
@@ -274,6 +276,99 @@ void slab_bonds(ContinuumBonds& b, Index n_particles) {
   apply_order(b.state, order);
   order = {};
   release_free_memory();
+}
+
+}  // namespace
+
+namespace {
+
+// Lane-block order of the bonds [e0, e1) of one slab (particles [first, last)), as bond indices; sets
+// *blocks_end to the first bond after the blocks. Needs the slab's bonds sorted by i with i < j
+// (generated bonds, and any subset of them, are); otherwise the order is unchanged and there are no blocks.
+void lane_block_order(const ContinuumBonds& b, std::size_t e0, std::size_t e1, std::size_t first,
+                      std::size_t last, std::vector<std::uint32_t>& order, std::size_t* blocks_end) {
+  order.clear();
+  bool sorted = true;
+  for (std::size_t e = e0; e < e1 && sorted; ++e) {
+    const auto i = static_cast<std::size_t>(b.i[e]);
+    sorted = b.i[e] < b.j[e] && i >= first && i < last && (e == e0 || b.i[e - 1] <= b.i[e]);
+  }
+  std::vector<char> used(e1 - e0, 0);
+  if (sorted && last > first) {
+    std::vector<std::size_t> run(last - first + 1, 0);  // bonds of particle first + k: [run[k], run[k+1])
+    for (std::size_t e = e0; e < e1; ++e) ++run[static_cast<std::size_t>(b.i[e]) - first + 1];
+    for (std::size_t k = 0; k + 1 < run.size(); ++k) run[k + 1] += run[k];
+    for (std::size_t c = first; c + kBlockLanes <= last; c += kBlockLanes) {
+      for (std::size_t a = e0 + run[c - first]; a < e0 + run[c - first + 1]; ++a) {
+        std::array<std::size_t, kBlockLanes> lane{};
+        lane[0] = a;
+        const Index off = b.j[a] - b.i[a];
+        bool full = true;
+        for (std::size_t l = 1; l < kBlockLanes && full; ++l) {
+          full = false;
+          const std::size_t k = c + l - first;
+          for (std::size_t e = e0 + run[k]; e < e0 + run[k + 1]; ++e)
+            if (!used[e - e0] && b.dir[e] == b.dir[a] && b.law[e] == b.law[a] && b.j[e] - b.i[e] == off) {
+              lane[l] = e;
+              full = true;
+              break;
+            }
+        }
+        if (!full) continue;
+        for (std::size_t e : lane) {
+          used[e - e0] = 1;
+          order.push_back(static_cast<std::uint32_t>(e));
+        }
+      }
+    }
+  }
+  *blocks_end = e0 + order.size();
+  for (std::size_t e = e0; e < e1; ++e)
+    if (!used[e - e0]) order.push_back(static_cast<std::uint32_t>(e));
+}
+
+// arr[e0 + k] = old arr[order[k]] for the slab's range, through a scratch buffer of the slab's size.
+template <class T>
+void permute_range(std::vector<T>& arr, std::size_t e0, const std::vector<std::uint32_t>& order,
+                   std::vector<T>& scratch) {
+  scratch.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = arr[order[k]];
+  std::copy(scratch.begin(), scratch.end(), arr.begin() + static_cast<std::ptrdiff_t>(e0));
+}
+
+}  // namespace
+
+void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
+  auto& sl = b.slabs;
+  const auto n = static_cast<std::size_t>(n_particles);
+  DLSM_CHECK(sl.width % kBlockLanes == 0, "slab width is not a multiple of the block lanes");
+  sl.blocks_end.assign(sl.count(), 0);
+  // A permutation stays inside its slab, so the slabs are rearranged independently, in place.
+#pragma omp parallel
+  {
+    std::vector<std::uint32_t> order;
+    std::vector<Index> si;
+    std::vector<std::uint16_t> sd;
+    std::vector<std::uint8_t> s8;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t s = 0; s < sl.count(); ++s) {
+      const std::size_t e0 = sl.begin[s], e1 = sl.begin[s + 1];
+      const std::size_t first = std::min(n, s * sl.width), last = std::min(n, first + sl.width);
+      lane_block_order(b, e0, e1, first, last, order, &sl.blocks_end[s]);
+      permute_range(b.i, e0, order, si);
+      permute_range(b.j, e0, order, si);
+      permute_range(b.dir, e0, order, sd);
+      permute_range(b.law, e0, order, s8);
+      permute_range(b.state, e0, order, s8);
+    }
+  }
+}
+
+void slab_bonds(ContinuumBonds& b, Index n_particles) {
+  std::vector<std::uint32_t> order;
+  b.slabs = slab_partition(b.i, b.j, n_particles, order);
+  apply_bond_order(b, order);
+  arrange_lane_blocks(b, n_particles);
 }
 
 }  // namespace dlsm

@@ -67,7 +67,12 @@ void apply_order(std::vector<T>& arr, const std::vector<I>& order) {
   arr = std::move(copy);
 }
 
-// Partitions the continuum bonds into slabs (see slab_partition), reordering them if needed.
+// Reorders the bonds of each slab into lane blocks followed by the rest in (i, j) order and sets
+// slabs.blocks_end (see BondSlabs). Depends on the model only: the same order for any thread count.
+void arrange_lane_blocks(ContinuumBonds& bonds, Index n_particles);
+
+// Partitions the continuum bonds into slabs (see slab_partition), reordering them if needed, then
+// arranges each slab into lane blocks (arrange_lane_blocks).
 void slab_bonds(ContinuumBonds& bonds, Index n_particles);
 
 }  // namespace dlsm

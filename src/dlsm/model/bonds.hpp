@@ -28,10 +28,29 @@ struct BondGeometry {
 // number of threads: results are bitwise the same on any thread count. The width depends on the model
 // only (never on the thread count). Slab s spans particles [s * width, (s + 1) * width) and the bonds
 // [begin[s], begin[s + 1]); there are ceil(n_particles / width) slabs (at least one).
+//
+// Lane blocks (continuum bonds only, see arrange_lane_blocks in lattice.hpp): each slab stores first
+// [begin[s], blocks_end[s]), a sequence of blocks of kBlockLanes bonds with one direction and one law
+// whose i are kBlockLanes consecutive particles starting at a multiple of kBlockLanes and whose j = i +
+// a constant offset, so a block's particles are contiguous in memory and the block kernel evaluates its
+// bonds as SIMD lanes. The blocks of one chunk of particles (same first i) are consecutive. The rest of
+// the slab, [blocks_end[s], begin[s + 1]), is in (i, j) order and evaluated bond by bond. The width is a
+// multiple of kBlockLanes so that a chunk never straddles two slabs. Empty blocks_end: no blocks.
+inline constexpr std::size_t kBlockLanes = 8;
+
 struct BondSlabs {
   std::size_t width = 1;
   std::vector<std::size_t> begin{0, 0};
+  std::vector<std::size_t> blocks_end;
   std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
+  // First bond of slab s that is not in a lane block.
+  std::size_t tail_begin(std::size_t s) const { return blocks_end.empty() ? begin[s] : blocks_end[s]; }
+  // Number of bonds in lane blocks.
+  std::size_t in_blocks() const {
+    std::size_t k = 0;
+    for (std::size_t s = 0; s < count(); ++s) k += tail_begin(s) - begin[s];
+    return k;
+  }
 };
 
 struct ContinuumBonds {

@@ -2,6 +2,9 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <cstring>
+
+#include "dlsm/physics/simd.hpp"
 
 namespace dlsm {
 
@@ -68,17 +71,78 @@ std::vector<Sym3> virial_to_stress(const Particles& p, const std::vector<Mat3>& 
 }
 
 // eps_i = sym(G_i M_i^-1) with G_i = sum_b du dx^T is linear in the bonds, and du dx^T M^-1 = du (M^-1 dx)^T
-// (M^-1 symmetric): each bond adds sym(du w^T), w = M^-1 dx, to both its particles' strain directly. One
-// sweep, no Mat3 scratch per particle, strain zeroed by the even slab that writes it first.
+// (M^-1 symmetric): each bond adds sym(du w^T), w = M^-1 dx, to its far end j's strain directly, while
+// its near end i sums G_i (over the bonds of a run, or the blocks of a chunk) and adds sym(G_i M_i^-1)
+// once. One sweep, no Mat3 scratch per particle, strain zeroed by the even slab that writes it first.
 void compute_strain(Particles& p, const ContinuumBonds& b) {
   const auto& sl = b.slabs;
+  constexpr std::size_t L = kBlockLanes;
+  const double* U = p.u.data()->data();
+  const double* MI = &p.moment_inv.data()->xx;
+  double* S = &p.strain.data()->xx;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Sym3) == 6 * sizeof(double));
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t parity = 0; parity < 2; ++parity)
     for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
       if (parity == 0) zero_even_slab(p.strain, sl, s, Sym3{});
-      // Bonds are stored by i (then j): the run of bonds of one i reads u_i once and sums its share of
-      // G_i in registers; sym(G M^-1) is added once at the end of the run.
-      for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1;) {
+      // Lane blocks: the blocks of one chunk of 8 particles i0.. (one per direction) sum G_i in 9 lane
+      // vectors; each block scatters sym(du w^T) to its 8 consecutive j (simd.hpp).
+      for (std::size_t e = sl.begin[s], eb = sl.tail_begin(s); e < eb;) {
+        const std::size_t i0 = static_cast<std::size_t>(b.i[e]);
+        const simd::V3 ui = simd::load3(U + 3 * i0);
+        simd::v8d G[9] = {};  // row-major sum du dx^T per lane
+        for (; e < eb && static_cast<std::size_t>(b.i[e]) == i0; e += L) {
+          const std::size_t j0 = static_cast<std::size_t>(b.j[e]);
+          const auto& g = b.directions[b.dir[e]];
+          const double dx = g.n.x() * g.l, dy = g.n.y() * g.l, dz = g.n.z() * g.l;
+          std::uint64_t states;
+          static_assert(L == sizeof(states));
+          std::memcpy(&states, &b.state[e], sizeof(states));
+          if (states != 0) {  // a broken bond leaves the cluster: this block bond by bond (rare)
+            const Vec3 d{dx, dy, dz};
+            for (std::size_t l = 0; l < L; ++l) {
+              if (b.state[e + l] != kIntact) continue;
+              const Vec3 du = p.u[j0 + l] - p.u[i0 + l];
+              for (int r = 0; r < 3; ++r)
+                for (int c = 0; c < 3; ++c) G[3 * r + c][l] += du[r] * d[c];
+              add_sym_outer(p.strain[j0 + l], du, p.moment_inv[j0 + l] * d);
+            }
+            continue;
+          }
+          const simd::V3 uj = simd::load3(U + 3 * j0);
+          const simd::S6 m = simd::load_sym(MI + 6 * j0);
+          const simd::v8d ux = uj.x - ui.x, uy = uj.y - ui.y, uz = uj.z - ui.z;
+          G[0] += ux * dx;
+          G[1] += ux * dy;
+          G[2] += ux * dz;
+          G[3] += uy * dx;
+          G[4] += uy * dy;
+          G[5] += uy * dz;
+          G[6] += uz * dx;
+          G[7] += uz * dy;
+          G[8] += uz * dz;
+          const simd::v8d wx = m.xx * dx + m.xy * dy + m.xz * dz;
+          const simd::v8d wy = m.xy * dx + m.yy * dy + m.yz * dz;
+          const simd::v8d wz = m.xz * dx + m.yz * dy + m.zz * dz;
+          simd::add_sym(S + 6 * j0, {ux * wx, uy * wy, uz * wz, 0.5 * (uy * wz + uz * wy),
+                                     0.5 * (ux * wz + uz * wx), 0.5 * (ux * wy + uy * wx)});
+        }
+        // eps_i += sym(G_i M_i^-1): (G M)_ab = sum_c G_ac M_cb, M symmetric.
+        const simd::S6 m = simd::load_sym(MI + 6 * i0);
+        const simd::v8d a00 = G[0] * m.xx + G[1] * m.xy + G[2] * m.xz;
+        const simd::v8d a01 = G[0] * m.xy + G[1] * m.yy + G[2] * m.yz;
+        const simd::v8d a02 = G[0] * m.xz + G[1] * m.yz + G[2] * m.zz;
+        const simd::v8d a10 = G[3] * m.xx + G[4] * m.xy + G[5] * m.xz;
+        const simd::v8d a11 = G[3] * m.xy + G[4] * m.yy + G[5] * m.yz;
+        const simd::v8d a12 = G[3] * m.xz + G[4] * m.yz + G[5] * m.zz;
+        const simd::v8d a20 = G[6] * m.xx + G[7] * m.xy + G[8] * m.xz;
+        const simd::v8d a21 = G[6] * m.xy + G[7] * m.yy + G[8] * m.yz;
+        const simd::v8d a22 = G[6] * m.xz + G[7] * m.yz + G[8] * m.zz;
+        simd::add_sym(S + 6 * i0, {a00, a11, a22, 0.5 * (a12 + a21), 0.5 * (a02 + a20), 0.5 * (a01 + a10)});
+      }
+      // The rest, in (i, j) order: the run of bonds of one i reads u_i once and sums its share of G_i in
+      // registers; sym(G M^-1) is added once at the end of the run.
+      for (std::size_t e = sl.tail_begin(s), e1 = sl.begin[s + 1]; e < e1;) {
         const Index bi = b.i[e];
         const auto i = static_cast<std::size_t>(bi);
         const Vec3 ui = p.u[i];

@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "dlsm/core/parallel.hpp"
@@ -17,6 +19,7 @@
 #include "dlsm/model/joint_bonds.hpp"
 #include "dlsm/model/particles.hpp"
 #include "dlsm/physics/laws.hpp"
+#include "dlsm/physics/simd.hpp"
 
 namespace dlsm {
 
@@ -95,10 +98,116 @@ DLSM_INLINE ContinuumKinematics kinematics(const Particles& p, const ContinuumBo
   return kinematics(p, b, e, p.u[i], p.strain[i]);
 }
 
+namespace detail {
+
+// Evaluates bond e with the law's respond() (any state, prestrain), adding its force to fi and mag_i (on
+// i) and to particle j, and updating its state.
+template <ContinuumLaw Law>
+DLSM_INLINE void bond_force_by_respond(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
+                                       std::size_t e, const Vec3& ui, const Sym3& si, Vec3& fi, double& mag_i,
+                                       std::vector<std::size_t>& broken, std::vector<double>* magnitude) {
+  const auto j = static_cast<std::size_t>(b.j[e]);
+  assert(b.law[e] < laws.size());
+  const BondResponse r = laws[b.law[e]].respond(kinematics(p, b, e, ui, si), b.state[e]);
+  if (r.state != b.state[e]) {
+    if (b.state[e] == kIntact) broken.push_back(e);
+    b.state[e] = r.state;
+  }
+  fi += r.force;
+  p.f[j] -= r.force;
+  if (magnitude) {
+    const double m = r.force.norm();
+    mag_i += m;
+    (*magnitude)[j] += m;
+  }
+}
+
+// The lane blocks of slab s (see BondSlabs), for a law with a linear intact regime. Each block's kBlockLanes
+// bonds are evaluated as SIMD lanes; a block with a bond that is not intact, or that leaves the regime
+// this step, is evaluated again bond by bond with respond() (breaks are rare: at most once per bond).
+template <LinearWhileIntact Law>
+void block_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws, std::size_t s,
+                  std::vector<std::size_t>& broken, std::vector<double>* magnitude) {
+  using simd::v8d;
+  constexpr std::size_t L = kBlockLanes;
+  const auto& sl = b.slabs;
+  const double* U = p.u.data()->data();
+  const double* S = &p.strain.data()->xx;
+  double* F = p.f.data()->data();
+  double* M = magnitude ? magnitude->data() : nullptr;
+  for (std::size_t e = sl.begin[s], eb = sl.tail_begin(s); e < eb;) {
+    // One chunk of 8 particles i0..: u_i and eps_i loaded once, F_i summed over its blocks in lanes.
+    const std::size_t i0 = static_cast<std::size_t>(b.i[e]);
+    const simd::V3 ui = simd::load3(U + 3 * i0);
+    const simd::S6 si = simd::load_sym(S + 6 * i0);
+    simd::V3 fi{};
+    v8d mi{};
+    for (; e < eb && static_cast<std::size_t>(b.i[e]) == i0; e += L) {
+      const std::size_t j0 = static_cast<std::size_t>(b.j[e]);
+      const auto& g = b.directions[b.dir[e]];
+      const double nx = g.n.x(), ny = g.n.y(), nz = g.n.z(), len = g.l;
+      const LinearRegime r = laws[b.law[e]].linear_regime();
+      std::uint64_t states;
+      static_assert(L == sizeof(states));
+      std::memcpy(&states, &b.state[e], sizeof(states));
+      bool by_respond = states != 0;
+      simd::V3 f{};
+      if (!by_respond) {
+        const simd::V3 uj = simd::load3(U + 3 * j0);
+        const simd::S6 sj = simd::load_sym(S + 6 * j0);
+        const v8d ux = uj.x - ui.x, uy = uj.y - ui.y, uz = uj.z - ui.z;
+        // Mean strain times n l: the shear deformation's source (Eq. 5).
+        const v8d exx = 0.5 * (si.xx + sj.xx), eyy = 0.5 * (si.yy + sj.yy), ezz = 0.5 * (si.zz + sj.zz);
+        const v8d eyz = 0.5 * (si.yz + sj.yz), exz = 0.5 * (si.xz + sj.xz), exy = 0.5 * (si.xy + sj.xy);
+        const v8d wx = (exx * nx + exy * ny + exz * nz) * len;
+        const v8d wy = (exy * nx + eyy * ny + eyz * nz) * len;
+        const v8d wz = (exz * nx + eyz * ny + ezz * nz) * len;
+        const v8d wn = wx * nx + wy * ny + wz * nz;
+        const v8d sx = wx - wn * nx, sy = wy - wn * ny, sz = wz - wn * nz;
+        const v8d stretch = ux * nx + uy * ny + uz * nz;
+        const v8d us2 = sx * sx + sy * sy + sz * sz;
+        // A bond that leaves the regime (or a NaN) is evaluated by respond(), which breaks it.
+        by_respond = simd::any(~((stretch < r.un_star) & (us2 < r.us_star2)));
+        const v8d a = r.kn * stretch;
+        f = {a * nx + r.ks * sx, a * ny + r.ks * sy, a * nz + r.ks * sz};
+      }
+      if (by_respond) {  // rare: a broken bond, or one that breaks now
+        for (std::size_t l = 0; l < L; ++l) {
+          Vec3 fl = Vec3::Zero();
+          double ml = 0;
+          bond_force_by_respond(p, b, laws, e + l, p.u[i0 + l], p.strain[i0 + l], fl, ml, broken, magnitude);
+          fi.x[l] += fl.x();
+          fi.y[l] += fl.y();
+          fi.z[l] += fl.z();
+          mi[l] += ml;
+        }
+        continue;
+      }
+      fi.x += f.x;
+      fi.y += f.y;
+      fi.z += f.z;
+      simd::add3(F + 3 * j0, {-f.x, -f.y, -f.z});
+      if (M) {
+        const v8d m2 = f.x * f.x + f.y * f.y + f.z * f.z;
+        v8d m;
+        for (std::size_t l = 0; l < L; ++l) m[l] = std::sqrt(m2[l]);
+        mi += m;
+        simd::store(M + j0, simd::load(M + j0) + m);
+      }
+    }
+    simd::add3(F + 3 * i0, fi);
+    if (M) simd::store(M + i0, simd::load(M + i0) + mi);
+  }
+}
+
+}  // namespace detail
+
 // Sets p.f to the sum of continuum bond forces. Bonds whose state changes to broken are appended to
 // newly_broken in increasing bond order. If magnitude is non-null, magnitude[i] receives sum |F| over
 // the bonds of particle i (for the unbalanced-force ratio). f (and magnitude) are zeroed by the even
-// slab that writes them first, inside the sweep.
+// slab that writes them first, inside the sweep. A law with a linear intact regime evaluates the slab's
+// lane blocks as SIMD lanes (detail::block_forces); other laws, and in-situ prestrain, evaluate every
+// bond with respond().
 template <ContinuumLaw Law>
 void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                          std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude) {
@@ -107,6 +216,7 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
   const auto& sl = b.slabs;
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(nthreads));
+  const bool by_blocks = LinearWhileIntact<Law> && p.prestrain.empty();
 #pragma omp parallel if (b.size() > kParallelMin)
   {
     auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
@@ -116,31 +226,24 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
           zero_even_slab(p.f, sl, s, Vec3(Vec3::Zero()));
           if (magnitude) zero_even_slab(*magnitude, sl, s, 0.0);
         }
-        // The run of bonds of one i (stored by i, then j) reads u_i and eps_i once and sums F_i in
-        // registers, written once at the end of the run.
-        for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1;) {
+        std::size_t e = sl.begin[s];
+        if constexpr (LinearWhileIntact<Law>) {
+          if (by_blocks) {
+            detail::block_forces(p, b, laws, s, mine, magnitude);
+            e = sl.tail_begin(s);
+          }
+        }
+        // Bond by bond (the tail, or everything): the run of bonds of one i reads u_i and eps_i once and
+        // sums F_i in registers, written once at the end of the run.
+        for (const std::size_t e1 = sl.begin[s + 1]; e < e1;) {
           const Index bi = b.i[e];
           const auto i = static_cast<std::size_t>(bi);
           const Vec3 ui = p.u[i];
           const Sym3 si = p.strain[i];
           Vec3 fi = Vec3::Zero();
           double mag_i = 0;
-          for (; e < e1 && b.i[e] == bi; ++e) {
-            const auto j = static_cast<std::size_t>(b.j[e]);
-            assert(b.law[e] < laws.size());
-            const BondResponse r = laws[b.law[e]].respond(kinematics(p, b, e, ui, si), b.state[e]);
-            if (r.state != b.state[e]) {
-              if (b.state[e] == kIntact) mine.push_back(e);
-              b.state[e] = r.state;
-            }
-            fi += r.force;
-            p.f[j] -= r.force;
-            if (magnitude) {
-              const double m = r.force.norm();
-              mag_i += m;
-              (*magnitude)[j] += m;
-            }
-          }
+          for (; e < e1 && b.i[e] == bi; ++e)
+            detail::bond_force_by_respond(p, b, laws, e, ui, si, fi, mag_i, mine, magnitude);
           p.f[i] += fi;
           if (magnitude) (*magnitude)[i] += mag_i;
         }

@@ -41,6 +41,18 @@ concept ContinuumLaw = requires(const L& law, const ContinuumKinematics& k, std:
   { law.energy(k, state) } -> std::convertible_to<double>;
 };
 
+// The intact regime of a law that is linear there: F = kn (du.n) n + ks u^s while du.n < un_star and
+// |u^s|^2 < us_star2. The block kernel evaluates such bonds as SIMD lanes and hands every bond that is
+// not intact, or leaves the regime, to respond().
+struct LinearRegime {
+  double kn, ks, un_star, us_star2;
+};
+
+template <class L>
+concept LinearWhileIntact = ContinuumLaw<L> && requires(const L& law) {
+  { law.linear_regime() } -> std::same_as<LinearRegime>;
+};
+
 // Elasto-brittle spring (Eqs. 24-25). Breaks in tension when u^n.n >= un_star, in shear when
 // |u^s| >= us_star. A broken bond keeps only a compressive normal force (u_n* set to zero, contact).
 // With infinite thresholds it is the linear elastic DLSM spring.
@@ -65,6 +77,10 @@ struct ElastoBrittle {
     return {kn * stretch * k.n + ks * us, kIntact};
   }
 
+  DLSM_INLINE LinearRegime linear_regime() const {
+    return {kn, ks, un_star, us_star < kInf ? us_star * us_star : kInf};
+  }
+
   // Elastic energy stored in the bond: 1/2 kn (u^n)^2 + 1/2 ks |u^s|^2 (only the compressive normal part
   // once broken).
   double energy(const ContinuumKinematics& k, std::uint8_t state) const {
@@ -74,6 +90,6 @@ struct ElastoBrittle {
   }
 };
 
-static_assert(ContinuumLaw<ElastoBrittle>);
+static_assert(LinearWhileIntact<ElastoBrittle>);
 
 }  // namespace dlsm

@@ -176,6 +176,7 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
     r.n = o.n;
     r.particles = static_cast<long long>(np);
     r.continuum_bonds = static_cast<long long>(m.bonds.size());
+    r.block_bonds = static_cast<long long>(m.bonds.slabs.in_blocks());
     r.joint_bonds = static_cast<long long>(m.joint_mc.size() + m.joint_urd.size());
     r.bonds = r.continuum_bonds + r.joint_bonds;
     r.joint_planes = planes;
@@ -201,6 +202,7 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
     a.push_back({{"n", r.n},
                  {"particles", r.particles},
                  {"continuum_bonds", r.continuum_bonds},
+                 {"block_bonds", r.block_bonds},
                  {"joint_bonds", r.joint_bonds},
                  {"bonds", r.bonds},
                  {"joint_planes", r.joint_planes},
@@ -232,10 +234,12 @@ std::string format_report(const std::vector<BenchRecord>& records) {
   if (records.empty()) return "";
   const auto& f = records.front();
   std::string s = fmt::format(
-      "dlsm bench: cubic II block n = {} ({} particles), {} bonds ({} continuum, {} joint in {} planes), "
-      "{} steps (+1 warm-up), best of {}, dt = {:.4g} s, model build {:.2f} s\n",
-      f.n, f.particles, f.bonds, f.continuum_bonds, f.joint_bonds, f.joint_planes, f.steps, f.repeat, f.dt,
-      f.build_seconds);
+      "dlsm bench: cubic II block n = {} ({} particles), {} bonds ({} continuum, {:.1f} % of them in lane "
+      "blocks, {} joint in {} planes), {} steps (+1 warm-up), best of {}, dt = {:.4g} s, model build {:.2f} "
+      "s\n",
+      f.n, f.particles, f.bonds, f.continuum_bonds,
+      f.continuum_bonds ? 100.0 * double(f.block_bonds) / double(f.continuum_bonds) : 0.0, f.joint_bonds,
+      f.joint_planes, f.steps, f.repeat, f.dt, f.build_seconds);
   s += fmt::format("{:>7} {:>10} {:>12} {:>18} {:>16} {:>11} {:>14}\n", "threads", "wall [s]", "step [ms]",
                    "particle-steps/s", "bond-steps/s", "peak [MB]", "peak [B/part]");
   for (const auto& r : records)

@@ -26,6 +26,7 @@ struct BenchRecord {
   int n = 0;
   long long particles = 0;
   long long continuum_bonds = 0;
+  long long block_bonds = 0;  // continuum bonds in lane blocks (SIMD kernel)
   long long joint_bonds = 0;
   long long bonds = 0;   // continuum + joint
   int joint_planes = 0;  // planes of the joint set (0: no joints)

@@ -25,9 +25,12 @@ using io::StageSpec;
 
 Model build_case_model(const CaseSpec& c) {
   Model m = build_model(c.lattice, c.materials, c.bodies, c.joints);
-  log::info("model: {} particles, {} continuum bonds in {} slabs, {} joint bonds, {} bodies, {} joints",
-            m.particles.size(), m.bonds.size(), m.bonds.slabs.count(), m.joint_mc.size() + m.joint_urd.size(),
-            m.bodies.size(), m.joints.size());
+  log::info(
+      "model: {} particles, {} continuum bonds in {} slabs ({:.1f} % in lane blocks), {} joint bonds, {} "
+      "bodies, {} joints",
+      m.particles.size(), m.bonds.size(), m.bonds.slabs.count(),
+      m.bonds.size() ? 100.0 * double(m.bonds.slabs.in_blocks()) / double(m.bonds.size()) : 0.0,
+      m.joint_mc.size() + m.joint_urd.size(), m.bodies.size(), m.joints.size());
   return m;
 }
 

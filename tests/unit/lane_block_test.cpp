@@ -1,0 +1,182 @@
+// Lane blocks (BondSlabs::blocks_end, physics/simd.hpp): the bond arrangement, the SIMD loads and stores, and
+// the block kernels against the bond-by-bond evaluation of the same bonds.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "dlsm/joints/geometry.hpp"
+#include "dlsm/lattice/lattice.hpp"
+#include "dlsm/physics/kernels.hpp"
+#include "dlsm/physics/simd.hpp"
+#include "test_support.hpp"
+
+namespace dlsm {
+namespace {
+
+Model jointed_block() {
+  LatticeSpec lat;
+  Material rock;
+  rock.name = "rock";
+  rock.E = 1e9;
+  rock.nu = 0.2;
+  rock.density = 2450;
+  Body block;
+  block.name = "block";
+  block.shape.lo = Vec3::Zero();
+  block.shape.hi = Vec3(20, 12, 14);
+  Joint jt;
+  jt.name = "set";
+  jt.props.kn = jt.props.ks = 1e9;
+  jt.surfaces = joints::joint_set("set", 60.0, 30.0, Vec3(10, 6, 7), 4.0, block.shape.lo, block.shape.hi);
+  return build_model(lat, {rock}, {block}, {jt});
+}
+
+// Every block: 8 bonds of one direction and law, i = i0 + l with i0 a multiple of 8 inside the slab,
+// j = j0 + l; blocks of one chunk consecutive; the tail in (i, j) order; the same set of bonds as
+// before the arrangement.
+void expect_valid_blocks(const Model& m, const std::set<std::pair<Index, Index>>& pairs) {
+  const auto& b = m.bonds;
+  const auto& sl = b.slabs;
+  ASSERT_EQ(sl.blocks_end.size(), sl.count());
+  std::set<std::pair<Index, Index>> seen;
+  for (std::size_t s = 0; s < sl.count(); ++s) {
+    const std::size_t e0 = sl.begin[s], eb = sl.tail_begin(s), e1 = sl.begin[s + 1];
+    ASSERT_LE(e0, eb);
+    ASSERT_LE(eb, e1);
+    ASSERT_EQ((eb - e0) % kBlockLanes, 0u);
+    std::set<Index> chunks_done;
+    Index prev_chunk = -1;
+    for (std::size_t e = e0; e < eb; e += kBlockLanes) {
+      const Index i0 = b.i[e], j0 = b.j[e];
+      EXPECT_EQ(i0 % Index(kBlockLanes), 0);
+      EXPECT_EQ(std::size_t(i0) / sl.width, s);
+      if (i0 != prev_chunk) {
+        EXPECT_TRUE(chunks_done.insert(i0).second) << "blocks of chunk " << i0 << " not consecutive";
+        prev_chunk = i0;
+      }
+      for (std::size_t l = 0; l < kBlockLanes; ++l) {
+        EXPECT_EQ(b.i[e + l], i0 + Index(l));
+        EXPECT_EQ(b.j[e + l], j0 + Index(l));
+        EXPECT_EQ(b.dir[e + l], b.dir[e]);
+        EXPECT_EQ(b.law[e + l], b.law[e]);
+      }
+    }
+    for (std::size_t e = eb; e + 1 < e1; ++e)
+      EXPECT_LE(std::make_tuple(b.i[e], b.j[e]), std::make_tuple(b.i[e + 1], b.j[e + 1]));
+    for (std::size_t e = e0; e < e1; ++e) EXPECT_TRUE(seen.insert({b.i[e], b.j[e]}).second);
+  }
+  EXPECT_EQ(seen, pairs);
+}
+
+std::set<std::pair<Index, Index>> pairs_of(const ContinuumBonds& b) {
+  std::set<std::pair<Index, Index>> s;
+  for (std::size_t e = 0; e < b.size(); ++e) s.insert({b.i[e], b.j[e]});
+  return s;
+}
+
+TEST(LaneBlocks, BlocksHoldConsecutiveParticlesOfOneDirection) {
+  const Model m = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
+  const auto gen = generate_bonds(m.particles.x0, m.constants.bond_radius, 1.0);
+  expect_valid_blocks(m, pairs_of(gen));
+  // Rows of 21 particles: most bonds fit in blocks, those of the row ends do not.
+  const double share = double(m.bonds.slabs.in_blocks()) / double(m.bonds.size());
+  EXPECT_GT(share, 0.5);
+  EXPECT_LT(share, 1.0);
+
+  // The joint set removes cut bonds from the continuum: blocks are formed from the remaining ones.
+  const Model mj = jointed_block();
+  expect_valid_blocks(mj, pairs_of(mj.bonds));
+  EXPECT_GT(mj.bonds.slabs.in_blocks(), 0u);
+}
+
+TEST(LaneBlocks, SimdLoadsAndStoresMatchTheComponents) {
+  std::vector<Vec3> v(16);
+  std::vector<Sym3> s(16);
+  for (std::size_t k = 0; k < 16; ++k) {
+    const double x = static_cast<double>(k);
+    v[k] = Vec3(100.0 * x + 1, 100.0 * x + 2, 100.0 * x + 3);
+    s[k] = Sym3{10.0 * x + 1, 10.0 * x + 2, 10.0 * x + 3, 10.0 * x + 4, 10.0 * x + 5, 10.0 * x + 6};
+  }
+  const simd::V3 a = simd::load3(v[3].data());
+  const simd::S6 b = simd::load_sym(&s[5].xx);
+  for (std::size_t l = 0; l < 8; ++l) {
+    EXPECT_EQ(a.x[l], v[3 + l].x());
+    EXPECT_EQ(a.y[l], v[3 + l].y());
+    EXPECT_EQ(a.z[l], v[3 + l].z());
+    EXPECT_EQ(b.xx[l], s[5 + l].xx);
+    EXPECT_EQ(b.yy[l], s[5 + l].yy);
+    EXPECT_EQ(b.zz[l], s[5 + l].zz);
+    EXPECT_EQ(b.yz[l], s[5 + l].yz);
+    EXPECT_EQ(b.xz[l], s[5 + l].xz);
+    EXPECT_EQ(b.xy[l], s[5 + l].xy);
+  }
+  auto v2 = v;
+  auto s2 = s;
+  simd::add3(v2[2].data(), a);
+  simd::add_sym(&s2[7].xx, b);
+  for (std::size_t k = 0; k < 16; ++k) {
+    const bool in_v = k >= 2 && k < 10, in_s = k >= 7 && k < 15;
+    EXPECT_EQ(v2[k], in_v ? Vec3(v[k] + v[k + 1]) : v[k]) << k;
+    const Sym3 e = in_s ? Sym3{s[k].xx + s[k - 2].xx, s[k].yy + s[k - 2].yy, s[k].zz + s[k - 2].zz,
+                               s[k].yz + s[k - 2].yz, s[k].xz + s[k - 2].xz, s[k].xy + s[k - 2].xy}
+                        : s[k];
+    EXPECT_EQ(s2[k].matrix(), e.matrix()) << k;
+  }
+}
+
+// Strain, forces, force magnitudes and breaks of the block kernels equal those of the bond-by-bond
+// loop (the same model with its blocks_end cleared) to round-off: a random displacement field, a few
+// bonds broken beforehand, and a tensile strength low enough that some bonds break in this step.
+TEST(LaneBlocks, BlockKernelsGiveTheBondByBondStrainAndForces) {
+  Model blocks = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uni(-1e-3, 1e-3);
+  auto& p = blocks.particles;
+  for (auto& u : p.u) u = Vec3(uni(rng), uni(rng), uni(rng));
+  for (std::size_t e = 0; e < blocks.bonds.size(); e += 97) {
+    blocks.bonds.state[e] = kBrokenTension;
+    remove_from_moment(p, blocks.bonds, e);
+  }
+  // Normal stretches are ~1e-3 m: a threshold of 1.5e-3 m breaks a few of the intact bonds now.
+  for (auto& law : blocks.laws) law.un_star = 1.5e-3;
+  Model by_bond = blocks;
+  by_bond.bonds.slabs.blocks_end.clear();
+  ASSERT_GT(blocks.bonds.slabs.in_blocks(), 0u);
+  ASSERT_EQ(by_bond.bonds.slabs.in_blocks(), 0u);
+
+  std::vector<std::size_t> broken_a, broken_b;
+  std::vector<double> mag_a, mag_b;
+  for (Model* m : {&blocks, &by_bond}) {
+    compute_strain(m->particles, m->bonds);
+    compute_bond_forces(m->particles, m->bonds, m->laws, m == &blocks ? broken_a : broken_b,
+                        m == &blocks ? &mag_a : &mag_b);
+  }
+  // The two evaluations sum the same terms in a different order: round-off of the largest value.
+  double smax = 0, fmax = 0;
+  for (std::size_t k = 0; k < p.u.size(); ++k) {
+    smax = std::max(smax, by_bond.particles.strain[k].matrix().cwiseAbs().maxCoeff());
+    fmax = std::max(fmax, by_bond.particles.f[k].cwiseAbs().maxCoeff());
+  }
+  ASSERT_GT(smax, 0);
+  ASSERT_GT(fmax, 0);
+  for (std::size_t k = 0; k < p.u.size(); ++k) {
+    EXPECT_LE(
+        (blocks.particles.strain[k].matrix() - by_bond.particles.strain[k].matrix()).cwiseAbs().maxCoeff(),
+        1e-12 * smax)
+        << k;
+    EXPECT_LE((blocks.particles.f[k] - by_bond.particles.f[k]).cwiseAbs().maxCoeff(), 1e-12 * fmax) << k;
+    EXPECT_NEAR(mag_a[k], mag_b[k], 1e-12 * 18 * fmax) << k;
+  }
+  EXPECT_FALSE(broken_b.empty());
+  // The bonds that break are the same (they are in different positions of the two bond lists).
+  std::set<std::pair<Index, Index>> ba, bb;
+  for (auto e : broken_a) ba.insert({blocks.bonds.i[e], blocks.bonds.j[e]});
+  for (auto e : broken_b) bb.insert({by_bond.bonds.i[e], by_bond.bonds.j[e]});
+  EXPECT_EQ(ba, bb);
+}
+
+}  // namespace
+}  // namespace dlsm
