@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <random>
 #include <set>
 #include <tuple>
@@ -34,40 +35,62 @@ Model jointed_block() {
   return build_model(lat, {rock}, {block}, {jt});
 }
 
-// Every block: 8 bonds of one direction and law, i = i0 + l with i0 a multiple of 8 inside the slab,
-// j = j0 + l; blocks of one chunk consecutive; the tail in (i, j) order; the same set of bonds as
-// before the arrangement.
+// Every block: up to 8 bonds of one direction and law on the lanes of its mask, i = i0 + l with i0 a
+// multiple of 8 inside the slab, j = j0 + l with every lane's j0 + l a particle; blocks of one chunk
+// consecutive; the tail in (i, j) order; the same set of bonds as before the arrangement.
 void expect_valid_blocks(const Model& m, const std::set<std::pair<Index, Index>>& pairs) {
   const auto& b = m.bonds;
   const auto& sl = b.slabs;
+  const auto n = static_cast<std::size_t>(m.particles.size());
   ASSERT_EQ(sl.blocks_end.size(), sl.count());
+  ASSERT_EQ(sl.first_block.size(), sl.count() + 1);
   std::set<std::pair<Index, Index>> seen;
+  std::size_t k = 0;
   for (std::size_t s = 0; s < sl.count(); ++s) {
     const std::size_t e0 = sl.begin[s], eb = sl.tail_begin(s), e1 = sl.begin[s + 1];
     ASSERT_LE(e0, eb);
     ASSERT_LE(eb, e1);
-    ASSERT_EQ((eb - e0) % kBlockLanes, 0u);
-    std::set<Index> chunks_done;
-    Index prev_chunk = -1;
-    for (std::size_t e = e0; e < eb; e += kBlockLanes) {
-      const Index i0 = b.i[e], j0 = b.j[e];
-      EXPECT_EQ(i0 % Index(kBlockLanes), 0);
-      EXPECT_EQ(std::size_t(i0) / sl.width, s);
+    ASSERT_EQ(sl.first_block[s], k);
+    std::set<std::size_t> chunks_done;
+    std::size_t prev_chunk = n;
+    for (std::size_t e = e0; e < eb; ++k) {
+      ASSERT_LT(k, sl.blocks.size());
+      const LaneBlockInfo& info = sl.blocks[k];
+      const unsigned mask = info.mask;
+      ASSERT_GE(std::popcount(mask), 2);
+      const std::size_t i0 = chunk_of(b.i[e]);
+      const unsigned first = static_cast<unsigned>(std::countr_zero(mask));
+      const Index off = b.j[e] - b.i[e];
+      EXPECT_EQ(std::size_t(b.i[e]), i0 + first);
+      EXPECT_EQ(std::size_t(info.i0), i0);
+      EXPECT_EQ(Index(info.off), off);
+      EXPECT_EQ(info.dir, b.dir[e]);
+      EXPECT_EQ(info.law, b.law[e]);
+      EXPECT_EQ(i0 / sl.width, s);
+      EXPECT_LT(i0 + 7 + std::size_t(off), n);
+      EXPECT_LE(std::size_t(off), sl.width);
       if (i0 != prev_chunk) {
         EXPECT_TRUE(chunks_done.insert(i0).second) << "blocks of chunk " << i0 << " not consecutive";
         prev_chunk = i0;
       }
-      for (std::size_t l = 0; l < kBlockLanes; ++l) {
-        EXPECT_EQ(b.i[e + l], i0 + Index(l));
-        EXPECT_EQ(b.j[e + l], j0 + Index(l));
-        EXPECT_EQ(b.dir[e + l], b.dir[e]);
-        EXPECT_EQ(b.law[e + l], b.law[e]);
+      std::size_t r = 0;
+      for (unsigned l = 0; l < kBlockLanes; ++l) {
+        if (!(mask & (1u << l))) continue;
+        EXPECT_EQ(std::size_t(b.i[e + r]), i0 + l);
+        EXPECT_EQ(b.j[e + r] - b.i[e + r], off);
+        EXPECT_EQ(b.dir[e + r], b.dir[e]);
+        EXPECT_EQ(b.law[e + r], b.law[e]);
+        ++r;
       }
+      e += r;
+      ASSERT_LE(e, eb);
     }
     for (std::size_t e = eb; e + 1 < e1; ++e)
       EXPECT_LE(std::make_tuple(b.i[e], b.j[e]), std::make_tuple(b.i[e + 1], b.j[e + 1]));
     for (std::size_t e = e0; e < e1; ++e) EXPECT_TRUE(seen.insert({b.i[e], b.j[e]}).second);
   }
+  EXPECT_EQ(k, sl.blocks.size());
+  EXPECT_EQ(sl.first_block[sl.count()], k);
   EXPECT_EQ(seen, pairs);
 }
 
@@ -81,10 +104,14 @@ TEST(LaneBlocks, BlocksHoldConsecutiveParticlesOfOneDirection) {
   const Model m = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
   const auto gen = generate_bonds(m.particles.x0, m.constants.bond_radius, 1.0);
   expect_valid_blocks(m, pairs_of(gen));
-  // Rows of 21 particles: most bonds fit in blocks, those of the row ends do not.
+  // Rows of 21 particles: nearly every bond is in a block (partial blocks at the row ends), but not those
+  // of the last chunks, whose far ends would run past the last particle.
   const double share = double(m.bonds.slabs.in_blocks()) / double(m.bonds.size());
-  EXPECT_GT(share, 0.5);
+  EXPECT_GT(share, 0.9);
   EXPECT_LT(share, 1.0);
+  std::size_t partial = 0;
+  for (const auto& info : m.bonds.slabs.blocks) partial += info.mask != 0xFF;
+  EXPECT_GT(partial, 0u);
 
   // The joint set removes cut bonds from the continuum: blocks are formed from the remaining ones.
   const Model mj = jointed_block();
@@ -94,14 +121,15 @@ TEST(LaneBlocks, BlocksHoldConsecutiveParticlesOfOneDirection) {
 
 TEST(LaneBlocks, SimdLoadsAndStoresMatchTheComponents) {
   std::vector<Vec3> v(16);
-  std::vector<Sym3> s(16);
+  SymField s;
+  s.resize(16);
   for (std::size_t k = 0; k < 16; ++k) {
     const double x = static_cast<double>(k);
     v[k] = Vec3(100.0 * x + 1, 100.0 * x + 2, 100.0 * x + 3);
-    s[k] = Sym3{10.0 * x + 1, 10.0 * x + 2, 10.0 * x + 3, 10.0 * x + 4, 10.0 * x + 5, 10.0 * x + 6};
+    s.set(k, Sym3{10.0 * x + 1, 10.0 * x + 2, 10.0 * x + 3, 10.0 * x + 4, 10.0 * x + 5, 10.0 * x + 6});
   }
   const simd::V3 a = simd::load3(v[3].data());
-  const simd::S6 b = simd::load_sym(&s[5].xx);
+  const simd::S6 b = simd::load_sym(simd::ConstSymArrays(s), 5);
   for (std::size_t l = 0; l < 8; ++l) {
     EXPECT_EQ(a.x[l], v[3 + l].x());
     EXPECT_EQ(a.y[l], v[3 + l].y());
@@ -116,7 +144,7 @@ TEST(LaneBlocks, SimdLoadsAndStoresMatchTheComponents) {
   auto v2 = v;
   auto s2 = s;
   simd::add3(v2[2].data(), a);
-  simd::add_sym(&s2[7].xx, b);
+  simd::add_sym(simd::SymArrays(s2), 7, b);
   for (std::size_t k = 0; k < 16; ++k) {
     const bool in_v = k >= 2 && k < 10, in_s = k >= 7 && k < 15;
     EXPECT_EQ(v2[k], in_v ? Vec3(v[k] + v[k + 1]) : v[k]) << k;
@@ -143,7 +171,7 @@ TEST(LaneBlocks, BlockKernelsGiveTheBondByBondStrainAndForces) {
   // Normal stretches are ~1e-3 m: a threshold of 1.5e-3 m breaks a few of the intact bonds now.
   for (auto& law : blocks.laws) law.un_star = 1.5e-3;
   Model by_bond = blocks;
-  by_bond.bonds.slabs.blocks_end.clear();
+  by_bond.bonds.slabs.clear_blocks();
   ASSERT_GT(blocks.bonds.slabs.in_blocks(), 0u);
   ASSERT_EQ(by_bond.bonds.slabs.in_blocks(), 0u);
 

@@ -101,10 +101,12 @@ void expect_valid_slabs(const Bonds& b, std::size_t n_particles) {
 
 TEST(Lattice, SlabsSeparateBondsOfOneParity) {
   // 20 x 12 x 14 = 3360 particles: the widest bond (edge bond (0, 1, 1)) spans 20 * 12 + 20 = 260 indices,
-  // rounded up to a multiple of the 8 block lanes: 264, so 13 slabs.
+  // rounded up to a multiple of the 8 block lanes: 264. 3360 / 264 = 12.7 slabs fit; 12 (a multiple of 4)
+  // of equal width: 3360 / 12 = 280.
   const Model m = testing::make_block({20, 12, 14}, 1.0, 1e9, 0.2);
-  EXPECT_EQ(m.bonds.slabs.width, 264u);
-  EXPECT_EQ(m.bonds.slabs.count(), 13u);
+  ASSERT_EQ(m.particles.size(), 20 * 12 * 14);
+  EXPECT_EQ(m.bonds.slabs.width, 280u);
+  EXPECT_EQ(m.bonds.slabs.count(), 12u);
   expect_valid_slabs(m.bonds, static_cast<std::size_t>(m.particles.size()));
 
   // With a joint set: the kept continuum bonds and the joint bonds are partitioned separately.

@@ -3,8 +3,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace dlsm {
 
@@ -55,5 +58,54 @@ DLSM_INLINE Sym3 mean(const Sym3& a, const Sym3& b) {
   return {0.5 * (a.xx + b.xx), 0.5 * (a.yy + b.yy), 0.5 * (a.zz + b.zz),
           0.5 * (a.yz + b.yz), 0.5 * (a.xz + b.xz), 0.5 * (a.xy + b.xy)};
 }
+
+// One symmetric tensor per particle, stored as six component arrays (xx, yy, zz, yz, xz, xy: struct of
+// arrays), so that a component of 8 consecutive particles is one contiguous vector load in the lane-block
+// kernels (physics/simd.hpp). Element access goes through get/set/add.
+class SymField {
+ public:
+  std::size_t size() const { return c_[0].size(); }
+  bool empty() const { return c_[0].empty(); }
+  void resize(std::size_t n) {
+    for (auto& a : c_) a.resize(n, 0.0);
+  }
+  // Sets the tensors [first, last) to zero.
+  void zero(std::size_t first, std::size_t last) {
+    for (auto& a : c_)
+      std::fill(a.begin() + static_cast<std::ptrdiff_t>(first), a.begin() + static_cast<std::ptrdiff_t>(last),
+                0.0);
+  }
+  void zero() { zero(0, size()); }
+  DLSM_INLINE Sym3 operator[](std::size_t i) const {
+    return {c_[0][i], c_[1][i], c_[2][i], c_[3][i], c_[4][i], c_[5][i]};
+  }
+  DLSM_INLINE void set(std::size_t i, const Sym3& s) {
+    c_[0][i] = s.xx;
+    c_[1][i] = s.yy;
+    c_[2][i] = s.zz;
+    c_[3][i] = s.yz;
+    c_[4][i] = s.xz;
+    c_[5][i] = s.xy;
+  }
+  DLSM_INLINE void add(std::size_t i, const Sym3& s) {
+    c_[0][i] += s.xx;
+    c_[1][i] += s.yy;
+    c_[2][i] += s.zz;
+    c_[3][i] += s.yz;
+    c_[4][i] += s.xz;
+    c_[5][i] += s.xy;
+  }
+  // Component k (0..5 in Voigt order) of every tensor.
+  double* component(int k) { return c_[static_cast<std::size_t>(k)].data(); }
+  const double* component(int k) const { return c_[static_cast<std::size_t>(k)].data(); }
+  std::vector<Sym3> to_vector() const {
+    std::vector<Sym3> out(size());
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = (*this)[i];
+    return out;
+  }
+
+ private:
+  std::array<std::vector<double>, 6> c_;
+};
 
 }  // namespace dlsm

@@ -58,6 +58,16 @@ std::vector<double> flat_sym(const std::vector<Sym3>& v) {
   return out;
 }
 
+std::vector<double> flat_sym(const SymField& v) {
+  std::vector<double> out;
+  out.reserve(v.size() * 6);
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const Sym3 s = v[i];
+    out.insert(out.end(), {s.xx, s.yy, s.zz, s.yz, s.xz, s.xy});
+  }
+  return out;
+}
+
 // In-situ pre-strain and joint pre-deformations (empty when no initial stress was applied).
 struct Prestress {
   std::vector<double> prestrain, mc_du0, urd_du0;
@@ -354,7 +364,7 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
     p.u[i] = Vec3(u[3 * i], u[3 * i + 1], u[3 * i + 2]);
     p.v[i] = Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
     const double* s = &minv[6 * i];
-    p.moment_inv[i] = Sym3{s[0], s[1], s[2], s[3], s[4], s[5]};
+    p.moment_inv.set(i, Sym3{s[0], s[1], s[2], s[3], s[4], s[5]});
   }
   m.bonds.state = bonds;
   auto restore = [](JointBonds& g, const JointArrays& a) {

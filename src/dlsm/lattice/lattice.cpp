@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -241,7 +242,15 @@ BondSlabs slab_partition(const std::vector<Index>& bi, const std::vector<Index>&
     DLSM_CHECK(c < n, "bond to a particle index beyond the particle count");
     width = std::max(width, c - a);
   }
-  width = (width + kBlockLanes - 1) / kBlockLanes * kBlockLanes;  // chunks of lanes never straddle slabs
+  auto round_up = [](std::size_t w) { return (w + kBlockLanes - 1) / kBlockLanes * kBlockLanes; };
+  width = round_up(width);  // chunks of lanes never straddle slabs
+  // Slabs of equal size, and a number of them divisible by 4: with a static schedule 1, 2 or 4 threads then
+  // get the same work in both phases (39 slabs of which the last nearly empty left one of 2 threads idle
+  // for ~10 % of each odd phase). Fewer, wider slabs are always valid.
+  if (const std::size_t fit = n / width; fit >= 8) {
+    const std::size_t nslabs = fit / 4 * 4;
+    width = std::max(width, round_up((n + nslabs - 1) / nslabs));
+  }
   BondSlabs sl;
   sl.width = width;
   const std::size_t nslabs = std::max<std::size_t>(1, (n + width - 1) / width);
@@ -282,12 +291,16 @@ void apply_bond_order(ContinuumBonds& b, std::vector<std::uint32_t>& order) {
 
 namespace {
 
-// Lane-block order of the bonds [e0, e1) of one slab (particles [first, last)), as bond indices; sets
-// *blocks_end to the first bond after the blocks. Needs the slab's bonds sorted by i with i < j
-// (generated bonds, and any subset of them, are); otherwise the order is unchanged and there are no blocks.
+// Lane-block order of the bonds [e0, e1) of one slab (particles [first, last) of n), as bond indices, and
+// the blocks' lane masks; sets *blocks_end to the first bond after the blocks. Needs the slab's bonds sorted
+// by i with i < j (generated bonds, and any subset of them, are); otherwise the order is unchanged and there
+// are no blocks. A block needs at least kMinLanes bonds (fewer are cheaper bond by bond).
 void lane_block_order(const ContinuumBonds& b, std::size_t e0, std::size_t e1, std::size_t first,
-                      std::size_t last, std::vector<std::uint32_t>& order, std::size_t* blocks_end) {
+                      std::size_t last, std::size_t n, std::vector<std::uint32_t>& order,
+                      std::vector<LaneBlockInfo>& blocks, std::size_t* blocks_end) {
+  constexpr int kMinLanes = 2;
   order.clear();
+  blocks.clear();
   bool sorted = true;
   for (std::size_t e = e0; e < e1 && sorted; ++e) {
     const auto i = static_cast<std::size_t>(b.i[e]);
@@ -298,27 +311,53 @@ void lane_block_order(const ContinuumBonds& b, std::size_t e0, std::size_t e1, s
     std::vector<std::size_t> run(last - first + 1, 0);  // bonds of particle first + k: [run[k], run[k+1])
     for (std::size_t e = e0; e < e1; ++e) ++run[static_cast<std::size_t>(b.i[e]) - first + 1];
     for (std::size_t k = 0; k + 1 < run.size(); ++k) run[k + 1] += run[k];
+    struct Block {
+      Index off;
+      std::uint8_t mask;
+      std::array<std::size_t, kBlockLanes> lane;
+    };
+    std::vector<Block> chunk;
     for (std::size_t c = first; c + kBlockLanes <= last; c += kBlockLanes) {
-      for (std::size_t a = e0 + run[c - first]; a < e0 + run[c - first + 1]; ++a) {
-        std::array<std::size_t, kBlockLanes> lane{};
-        lane[0] = a;
-        const Index off = b.j[a] - b.i[a];
-        bool full = true;
-        for (std::size_t l = 1; l < kBlockLanes && full; ++l) {
-          full = false;
-          const std::size_t k = c + l - first;
-          for (std::size_t e = e0 + run[k]; e < e0 + run[k + 1]; ++e)
-            if (!used[e - e0] && b.dir[e] == b.dir[a] && b.law[e] == b.law[a] && b.j[e] - b.i[e] == off) {
-              lane[l] = e;
-              full = true;
-              break;
-            }
+      chunk.clear();
+      // Every unused bond of lane l0 seeds a block with the same bond of the later lanes (an earlier lane
+      // with the same bond would have taken it already).
+      for (std::size_t l0 = 0; l0 < kBlockLanes; ++l0) {
+        for (std::size_t a = e0 + run[c + l0 - first]; a < e0 + run[c + l0 - first + 1]; ++a) {
+          if (used[a - e0]) continue;
+          const Index off = b.j[a] - b.i[a];
+          if (c + kBlockLanes - 1 + static_cast<std::size_t>(off) >= n) continue;  // every lane's j exists
+          Block blk{off, static_cast<std::uint8_t>(1u << l0), {}};
+          blk.lane[l0] = a;
+          for (std::size_t l = l0 + 1; l < kBlockLanes; ++l) {
+            const std::size_t k = c + l - first;
+            for (std::size_t e = e0 + run[k]; e < e0 + run[k + 1]; ++e)
+              if (!used[e - e0] && b.dir[e] == b.dir[a] && b.law[e] == b.law[a] && b.j[e] - b.i[e] == off) {
+                blk.lane[l] = e;
+                blk.mask = static_cast<std::uint8_t>(blk.mask | (1u << l));
+                break;
+              }
+          }
+          if (std::popcount(static_cast<unsigned>(blk.mask)) < kMinLanes) continue;
+          for (std::size_t l = 0; l < kBlockLanes; ++l)
+            if (blk.mask & (1u << l)) used[blk.lane[l] - e0] = 1;
+          chunk.push_back(blk);
         }
-        if (!full) continue;
-        for (std::size_t e : lane) {
-          used[e - e0] = 1;
-          order.push_back(static_cast<std::uint32_t>(e));
-        }
+      }
+      // Blocks whose far ends overlap (offsets a few indices apart, e.g. j = i + n_x - 1, i + n_x, i + n_x +
+      // 1) are not run back to back: a block's vector loads of the far ends would otherwise wait for the
+      // previous block's overlapping, still uncommitted vector stores (failed store-to-load forwarding).
+      std::stable_sort(chunk.begin(), chunk.end(), [](const Block& x, const Block& y) {
+        return std::make_pair(x.off % 3, x.off) < std::make_pair(y.off % 3, y.off);
+      });
+      for (const Block& blk : chunk) {
+        std::size_t any = 0;
+        for (std::size_t l = 0; l < kBlockLanes; ++l)
+          if (blk.mask & (1u << l)) {
+            any = blk.lane[l];
+            order.push_back(static_cast<std::uint32_t>(blk.lane[l]));
+          }
+        blocks.push_back({static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(blk.off), b.dir[any],
+                          b.law[any], blk.mask});
       }
     }
   }
@@ -343,6 +382,7 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
   const auto n = static_cast<std::size_t>(n_particles);
   DLSM_CHECK(sl.width % kBlockLanes == 0, "slab width is not a multiple of the block lanes");
   sl.blocks_end.assign(sl.count(), 0);
+  std::vector<std::vector<LaneBlockInfo>> blocks(sl.count());
   // A permutation stays inside its slab, so the slabs are rearranged independently, in place.
 #pragma omp parallel
   {
@@ -354,7 +394,7 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
     for (std::size_t s = 0; s < sl.count(); ++s) {
       const std::size_t e0 = sl.begin[s], e1 = sl.begin[s + 1];
       const std::size_t first = std::min(n, s * sl.width), last = std::min(n, first + sl.width);
-      lane_block_order(b, e0, e1, first, last, order, &sl.blocks_end[s]);
+      lane_block_order(b, e0, e1, first, last, n, order, blocks[s], &sl.blocks_end[s]);
       permute_range(b.i, e0, order, si);
       permute_range(b.j, e0, order, si);
       permute_range(b.dir, e0, order, sd);
@@ -362,6 +402,17 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
       permute_range(b.state, e0, order, s8);
     }
   }
+  sl.first_block.assign(sl.count() + 1, 0);
+  std::size_t total = 0;
+  for (const auto& v : blocks) total += v.size();
+  sl.blocks.clear();
+  sl.blocks.reserve(total);
+  for (std::size_t s = 0; s < sl.count(); ++s) {
+    sl.first_block[s] = sl.blocks.size();
+    sl.blocks.insert(sl.blocks.end(), blocks[s].begin(), blocks[s].end());
+    std::vector<LaneBlockInfo>().swap(blocks[s]);
+  }
+  sl.first_block[sl.count()] = sl.blocks.size();
 }
 
 void slab_bonds(ContinuumBonds& b, Index n_particles) {

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "dlsm/core/types.hpp"
@@ -30,26 +31,51 @@ struct BondGeometry {
 // [begin[s], begin[s + 1]); there are ceil(n_particles / width) slabs (at least one).
 //
 // Lane blocks (continuum bonds only, see arrange_lane_blocks in lattice.hpp): each slab stores first
-// [begin[s], blocks_end[s]), a sequence of blocks of kBlockLanes bonds with one direction and one law
-// whose i are kBlockLanes consecutive particles starting at a multiple of kBlockLanes and whose j = i +
-// a constant offset, so a block's particles are contiguous in memory and the block kernel evaluates its
-// bonds as SIMD lanes. The blocks of one chunk of particles (same first i) are consecutive. The rest of
-// the slab, [blocks_end[s], begin[s + 1]), is in (i, j) order and evaluated bond by bond. The width is a
-// multiple of kBlockLanes so that a chunk never straddles two slabs. Empty blocks_end: no blocks.
+// [begin[s], blocks_end[s]), a sequence of blocks, each of up to kBlockLanes bonds with one direction and
+// one law, on the lanes l of a chunk of kBlockLanes particles i0 + l (i0 a multiple of kBlockLanes) with
+// j = i0 + l + a constant offset. A block's particles are contiguous in memory, so the block kernel
+// evaluates its bonds as SIMD lanes. blocks[k] describes block k (the kernel reads these 12 bytes
+// instead of 8 bonds' i, j, dir and law); its bonds are stored in lane order, popcount(mask) of them;
+// slab s has the blocks [first_block[s], first_block[s + 1]). The blocks of one chunk are consecutive. A
+// lane without a bond is computed on real particles (i0 + l, j0 + l < n, in the slab's two slabs) and its
+// result discarded. The rest of the slab, [blocks_end[s], begin[s + 1]), is in (i, j) order and evaluated
+// bond by bond. The width is a multiple of kBlockLanes so that a chunk never straddles two slabs. Empty
+// blocks_end: no blocks.
 inline constexpr std::size_t kBlockLanes = 8;
+
+struct LaneBlockInfo {
+  std::uint32_t i0;   // first particle of the chunk
+  std::uint32_t off;  // j - i of every lane
+  std::uint16_t dir;  // direction of every lane (index into ContinuumBonds::directions)
+  std::uint8_t law;   // law of every lane
+  std::uint8_t mask;  // bit l: lane l has a bond
+};
+static_assert(sizeof(LaneBlockInfo) == 12);
 
 struct BondSlabs {
   std::size_t width = 1;
   std::vector<std::size_t> begin{0, 0};
   std::vector<std::size_t> blocks_end;
+  std::vector<std::size_t> first_block;  // count() + 1 entries
+  std::vector<LaneBlockInfo> blocks;
   std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
   // First bond of slab s that is not in a lane block.
   std::size_t tail_begin(std::size_t s) const { return blocks_end.empty() ? begin[s] : blocks_end[s]; }
+  // Blocks of slab s: [first, second).
+  std::pair<std::size_t, std::size_t> block_range(std::size_t s) const {
+    if (first_block.empty()) return {0, 0};
+    return {first_block[s], first_block[s + 1]};
+  }
   // Number of bonds in lane blocks.
   std::size_t in_blocks() const {
     std::size_t k = 0;
     for (std::size_t s = 0; s < count(); ++s) k += tail_begin(s) - begin[s];
     return k;
+  }
+  void clear_blocks() {
+    blocks_end.clear();
+    first_block.clear();
+    blocks.clear();
   }
 };
 

@@ -21,8 +21,8 @@ struct Particles {
   std::vector<double> volume;       // volume the particle represents (for stress)
   std::vector<std::uint16_t> body;  // index of the body it was generated in
   std::vector<std::uint8_t> fixed;  // FixMask: components whose velocity is prescribed
-  std::vector<Sym3> strain;         // local strain [eps] (Eq. 5), from continuum bonds only
-  std::vector<Sym3> moment_inv;     // (sum dx dx^T)^-1 over intact continuum bonds; zero if singular
+  SymField strain;                  // local strain [eps] (Eq. 5), from continuum bonds only
+  SymField moment_inv;              // (sum dx dx^T)^-1 over intact continuum bonds; zero if singular
   // In-situ pre-strain (empty unless a stage set an initial stress): the springs act on [eps] + eps0,
   // so the model carries the initial stress at zero displacement.
   std::vector<Sym3> prestrain;

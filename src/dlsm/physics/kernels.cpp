@@ -1,6 +1,7 @@
 #include "dlsm/physics/kernels.hpp"
 
 #include <Eigen/LU>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 
@@ -19,14 +20,14 @@ Sym3 invert_moment(const Mat3& m) {
 
 namespace {
 
-// s += sym(a w^T).
-DLSM_INLINE void add_sym_outer(Sym3& s, const Vec3& a, const Vec3& w) {
-  s.xx += a.x() * w.x();
-  s.yy += a.y() * w.y();
-  s.zz += a.z() * w.z();
-  s.yz += 0.5 * (a.y() * w.z() + a.z() * w.y());
-  s.xz += 0.5 * (a.x() * w.z() + a.z() * w.x());
-  s.xy += 0.5 * (a.x() * w.y() + a.y() * w.x());
+// sym(a w^T).
+DLSM_INLINE Sym3 sym_outer(const Vec3& a, const Vec3& w) {
+  return {a.x() * w.x(),
+          a.y() * w.y(),
+          a.z() * w.z(),
+          0.5 * (a.y() * w.z() + a.z() * w.y()),
+          0.5 * (a.x() * w.z() + a.z() * w.x()),
+          0.5 * (a.x() * w.y() + a.y() * w.x())};
 }
 
 }  // namespace
@@ -38,28 +39,29 @@ void compute_moment_inverse(Particles& p, const ContinuumBonds& b) {
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t parity = 0; parity < 2; ++parity)
     for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
-      if (parity == 0) zero_even_slab(p.moment_inv, sl, s, Sym3{});
+      if (parity == 0) zero_even_slab(p.moment_inv, sl, s);
       for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1; ++e) {
         if (b.state[e] != kIntact) continue;
         const auto& g = b.directions[b.dir[e]];
         const Vec3 dx = g.n * g.l;
-        add_sym_outer(p.moment_inv[static_cast<std::size_t>(b.i[e])], dx, dx);
-        add_sym_outer(p.moment_inv[static_cast<std::size_t>(b.j[e])], dx, dx);
+        const Sym3 o = sym_outer(dx, dx);
+        p.moment_inv.add(static_cast<std::size_t>(b.i[e]), o);
+        p.moment_inv.add(static_cast<std::size_t>(b.j[e]), o);
       }
     });
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::size_t i = 0; i < n; ++i) p.moment_inv[i] = invert_moment(p.moment_inv[i].matrix());
+  for (std::size_t i = 0; i < n; ++i) p.moment_inv.set(i, invert_moment(p.moment_inv[i].matrix()));
 }
 
 void remove_from_moment(Particles& p, const ContinuumBonds& b, std::size_t e) {
   const auto& g = b.directions[b.dir[e]];
   const Vec3 dx = g.n * g.l;
   for (Index k : {b.i[e], b.j[e]}) {
-    auto& minv = p.moment_inv[static_cast<std::size_t>(k)];
-    const Mat3 mi = minv.matrix();
+    const auto i = static_cast<std::size_t>(k);
+    const Mat3 mi = p.moment_inv[i].matrix();
     if (mi.isZero(0.0)) continue;  // already degenerate: removing bonds cannot restore rank
     const Mat3 m = mi.inverse() - dx * dx.transpose();
-    minv = invert_moment(m);
+    p.moment_inv.set(i, invert_moment(m));
   }
 }
 
@@ -78,57 +80,72 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
   const auto& sl = b.slabs;
   constexpr std::size_t L = kBlockLanes;
   const double* U = p.u.data()->data();
-  const double* MI = &p.moment_inv.data()->xx;
-  double* S = &p.strain.data()->xx;
-  static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Sym3) == 6 * sizeof(double));
+  const simd::ConstSymArrays MI(p.moment_inv);
+  const simd::SymArrays S(p.strain);
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
 #pragma omp parallel if (b.size() > kParallelMin)
   for (std::size_t parity = 0; parity < 2; ++parity)
     for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
-      if (parity == 0) zero_even_slab(p.strain, sl, s, Sym3{});
+      if (parity == 0) zero_even_slab(p.strain, sl, s);
       // Lane blocks: the blocks of one chunk of 8 particles i0.. (one per direction) sum G_i in 9 lane
       // vectors; each block scatters sym(du w^T) to its 8 consecutive j (simd.hpp).
-      for (std::size_t e = sl.begin[s], eb = sl.tail_begin(s); e < eb;) {
-        const std::size_t i0 = static_cast<std::size_t>(b.i[e]);
+      std::size_t e = sl.begin[s];
+      for (auto [k, k1] = sl.block_range(s); k < k1;) {
+        const std::size_t i0 = sl.blocks[k].i0;
         const simd::V3 ui = simd::load3(U + 3 * i0);
         simd::v8d G[9] = {};  // row-major sum du dx^T per lane
-        for (; e < eb && static_cast<std::size_t>(b.i[e]) == i0; e += L) {
-          const std::size_t j0 = static_cast<std::size_t>(b.j[e]);
-          const auto& g = b.directions[b.dir[e]];
+        for (; k < k1 && sl.blocks[k].i0 == i0; ++k) {
+          const LaneBlock blk = lane_block(b, sl.blocks[k], e);
+          const std::size_t j0 = blk.j0;
+          const auto& g = b.directions[sl.blocks[k].dir];
           const double dx = g.n.x() * g.l, dy = g.n.y() * g.l, dz = g.n.z() * g.l;
-          std::uint64_t states;
-          static_assert(L == sizeof(states));
-          std::memcpy(&states, &b.state[e], sizeof(states));
-          if (states != 0) {  // a broken bond leaves the cluster: this block bond by bond (rare)
+          if (blk.states != 0) {  // a broken bond leaves the cluster: this block bond by bond (rare)
             const Vec3 d{dx, dy, dz};
-            for (std::size_t l = 0; l < L; ++l) {
-              if (b.state[e + l] != kIntact) continue;
+            for (std::size_t l = 0, r = 0; l < L; ++l) {
+              if (!(blk.mask & (1u << l))) continue;
+              if (b.state[e + r++] != kIntact) continue;
               const Vec3 du = p.u[j0 + l] - p.u[i0 + l];
-              for (int r = 0; r < 3; ++r)
-                for (int c = 0; c < 3; ++c) G[3 * r + c][l] += du[r] * d[c];
-              add_sym_outer(p.strain[j0 + l], du, p.moment_inv[j0 + l] * d);
+              for (int a = 0; a < 3; ++a)
+                for (int c = 0; c < 3; ++c) G[3 * a + c][l] += du[a] * d[c];
+              p.strain.add(j0 + l, sym_outer(du, p.moment_inv[j0 + l] * d));
             }
+            e += blk.count;
             continue;
           }
+          e += blk.count;
+          const simd::v8l on = simd::lane_mask(blk.mask);
           const simd::V3 uj = simd::load3(U + 3 * j0);
-          const simd::S6 m = simd::load_sym(MI + 6 * j0);
-          const simd::v8d ux = uj.x - ui.x, uy = uj.y - ui.y, uz = uj.z - ui.z;
-          G[0] += ux * dx;
-          G[1] += ux * dy;
-          G[2] += ux * dz;
-          G[3] += uy * dx;
-          G[4] += uy * dy;
-          G[5] += uy * dz;
-          G[6] += uz * dx;
-          G[7] += uz * dy;
-          G[8] += uz * dz;
-          const simd::v8d wx = m.xx * dx + m.xy * dy + m.xz * dz;
-          const simd::v8d wy = m.xy * dx + m.yy * dy + m.yz * dz;
-          const simd::v8d wz = m.xz * dx + m.yz * dy + m.zz * dz;
-          simd::add_sym(S + 6 * j0, {ux * wx, uy * wy, uz * wz, 0.5 * (uy * wz + uz * wy),
-                                     0.5 * (ux * wz + uz * wx), 0.5 * (ux * wy + uy * wx)});
+          const simd::S6 m = simd::load_sym(MI, j0);
+          const simd::v8d ux = simd::select(on, uj.x - ui.x), uy = simd::select(on, uj.y - ui.y),
+                          uz = simd::select(on, uj.z - ui.z);
+          simd::with_pattern(simd::nonzero_pattern(dx, dy, dz), [&](auto pattern) {
+            constexpr unsigned NZ = decltype(pattern)::value;
+            // G += du dx^T: only the columns of dx's non-zero components.
+            if constexpr (NZ & 1u) {
+              G[0] += ux * dx;
+              G[3] += uy * dx;
+              G[6] += uz * dx;
+            }
+            if constexpr (NZ & 2u) {
+              G[1] += ux * dy;
+              G[4] += uy * dy;
+              G[7] += uz * dy;
+            }
+            if constexpr (NZ & 4u) {
+              G[2] += ux * dz;
+              G[5] += uy * dz;
+              G[8] += uz * dz;
+            }
+            const simd::v8d wx = simd::dot<NZ>(m.xx, m.xy, m.xz, dx, dy, dz);
+            const simd::v8d wy = simd::dot<NZ>(m.xy, m.yy, m.yz, dx, dy, dz);
+            const simd::v8d wz = simd::dot<NZ>(m.xz, m.yz, m.zz, dx, dy, dz);
+            simd::add_sym(S, j0,
+                          {ux * wx, uy * wy, uz * wz, 0.5 * (uy * wz + uz * wy), 0.5 * (ux * wz + uz * wx),
+                           0.5 * (ux * wy + uy * wx)});
+          });
         }
         // eps_i += sym(G_i M_i^-1): (G M)_ab = sum_c G_ac M_cb, M symmetric.
-        const simd::S6 m = simd::load_sym(MI + 6 * i0);
+        const simd::S6 m = simd::load_sym(MI, i0);
         const simd::v8d a00 = G[0] * m.xx + G[1] * m.xy + G[2] * m.xz;
         const simd::v8d a01 = G[0] * m.xy + G[1] * m.yy + G[2] * m.yz;
         const simd::v8d a02 = G[0] * m.xz + G[1] * m.yz + G[2] * m.zz;
@@ -138,11 +155,13 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
         const simd::v8d a20 = G[6] * m.xx + G[7] * m.xy + G[8] * m.xz;
         const simd::v8d a21 = G[6] * m.xy + G[7] * m.yy + G[8] * m.yz;
         const simd::v8d a22 = G[6] * m.xz + G[7] * m.yz + G[8] * m.zz;
-        simd::add_sym(S + 6 * i0, {a00, a11, a22, 0.5 * (a12 + a21), 0.5 * (a02 + a20), 0.5 * (a01 + a10)});
+        simd::add_sym(S, i0, {a00, a11, a22, 0.5 * (a12 + a21), 0.5 * (a02 + a20), 0.5 * (a01 + a10)});
       }
       // The rest, in (i, j) order: the run of bonds of one i reads u_i once and sums its share of G_i in
       // registers; sym(G M^-1) is added once at the end of the run.
-      for (std::size_t e = sl.tail_begin(s), e1 = sl.begin[s + 1]; e < e1;) {
+      assert(e == sl.tail_begin(s));
+      e = sl.tail_begin(s);
+      for (const std::size_t e1 = sl.begin[s + 1]; e < e1;) {
         const Index bi = b.i[e];
         const auto i = static_cast<std::size_t>(bi);
         const Vec3 ui = p.u[i];
@@ -155,9 +174,9 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
           const Vec3 du = p.u[j] - ui;
           const Vec3 dx = g.n * g.l;
           gi.noalias() += du * dx.transpose();
-          add_sym_outer(p.strain[j], du, p.moment_inv[j] * dx);
+          p.strain.add(j, sym_outer(du, p.moment_inv[j] * dx));
         }
-        p.strain[i] += Sym3::from(gi * p.moment_inv[i].matrix());
+        p.strain.add(i, Sym3::from(gi * p.moment_inv[i].matrix()));
       }
     });
 }

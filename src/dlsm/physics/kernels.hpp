@@ -9,6 +9,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <cstring>
@@ -25,12 +26,14 @@ namespace dlsm {
 
 // Calls task(s) for every slab s of the given parity (0: even, 1: odd) of nslabs, distributed over the
 // threads of the enclosing parallel region (serially outside one); ends with the loop's barrier. Which
-// thread runs a slab does not matter for the result, so the schedule is dynamic (a descheduled thread on
-// a shared machine does not hold up the others).
+// thread runs a slab does not matter for the result. The schedule is static: thread t always gets the
+// same contiguous run of slabs, in every pass and step, and so the same particles, roughly the ones the
+// integration's static particle loop gives it; a particle's data then stays in one core's cache instead
+// of moving between cores every pass (a dynamic schedule made two threads 30 % slower on 2 cores).
 template <class Task>
 void for_slabs_of_parity(std::size_t nslabs, std::size_t parity, Task&& task) {
   const std::size_t ntasks = nslabs > parity ? (nslabs - parity + 1) / 2 : 0;
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
   for (std::size_t k = 0; k < ntasks; ++k) task(parity + 2 * k);
 }
 
@@ -50,6 +53,38 @@ void zero_even_slab(std::vector<T>& values, const BondSlabs& sl, std::size_t s, 
   const auto [first, last] = even_slab_particles(sl, s, values.size());
   std::fill(values.begin() + static_cast<std::ptrdiff_t>(first),
             values.begin() + static_cast<std::ptrdiff_t>(last), zero);
+}
+
+inline void zero_even_slab(SymField& values, const BondSlabs& sl, std::size_t s) {
+  const auto [first, last] = even_slab_particles(sl, s, values.size());
+  values.zero(first, last);
+}
+
+// First particle of the chunk of kBlockLanes particles that holds particle i.
+DLSM_INLINE std::size_t chunk_of(Index i) {
+  return static_cast<std::size_t>(i) & ~(kBlockLanes - 1);
+}
+
+// A lane block (see BondSlabs) whose first stored bond is e: its lanes, bond count, first far end j0
+// (lane 0's, whether or not lane 0 has a bond) and the lanes' states, byte l = lane l (0 where no bond).
+struct LaneBlock {
+  unsigned mask;
+  std::size_t count;
+  std::size_t j0;
+  std::uint64_t states;
+};
+
+DLSM_INLINE LaneBlock lane_block(const ContinuumBonds& b, const LaneBlockInfo& info, std::size_t e) {
+  const unsigned mask = info.mask;
+  LaneBlock k{mask, static_cast<std::size_t>(std::popcount(mask)), std::size_t{info.i0} + info.off, 0};
+  if (mask == 0xFF) {
+    static_assert(kBlockLanes == sizeof(k.states));
+    std::memcpy(&k.states, &b.state[e], sizeof(k.states));
+  } else {
+    for (unsigned l = 0, r = 0; l < kBlockLanes; ++l)
+      if (mask & (1u << l)) k.states |= std::uint64_t{b.state[e + r++]} << (8 * l);
+  }
+  return k;
 }
 
 // Calls fn(e) for every bond of b (continuum or joint bonds), slab by slab, in parallel over the slabs of
@@ -132,57 +167,69 @@ void block_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
   constexpr std::size_t L = kBlockLanes;
   const auto& sl = b.slabs;
   const double* U = p.u.data()->data();
-  const double* S = &p.strain.data()->xx;
+  const simd::ConstSymArrays S(p.strain);
   double* F = p.f.data()->data();
   double* M = magnitude ? magnitude->data() : nullptr;
-  for (std::size_t e = sl.begin[s], eb = sl.tail_begin(s); e < eb;) {
+  std::size_t e = sl.begin[s];
+  for (auto [k, k1] = sl.block_range(s); k < k1;) {
     // One chunk of 8 particles i0..: u_i and eps_i loaded once, F_i summed over its blocks in lanes.
-    const std::size_t i0 = static_cast<std::size_t>(b.i[e]);
+    const std::size_t i0 = sl.blocks[k].i0;
     const simd::V3 ui = simd::load3(U + 3 * i0);
-    const simd::S6 si = simd::load_sym(S + 6 * i0);
+    const simd::S6 si = simd::load_sym(S, i0);
     simd::V3 fi{};
     v8d mi{};
-    for (; e < eb && static_cast<std::size_t>(b.i[e]) == i0; e += L) {
-      const std::size_t j0 = static_cast<std::size_t>(b.j[e]);
-      const auto& g = b.directions[b.dir[e]];
+    for (; k < k1 && sl.blocks[k].i0 == i0; ++k) {
+      const LaneBlock blk = lane_block(b, sl.blocks[k], e);
+      const std::size_t j0 = blk.j0;
+      const auto& g = b.directions[sl.blocks[k].dir];
       const double nx = g.n.x(), ny = g.n.y(), nz = g.n.z(), len = g.l;
-      const LinearRegime r = laws[b.law[e]].linear_regime();
-      std::uint64_t states;
-      static_assert(L == sizeof(states));
-      std::memcpy(&states, &b.state[e], sizeof(states));
-      bool by_respond = states != 0;
+      const LinearRegime r = laws[sl.blocks[k].law].linear_regime();
+      const simd::v8l on = simd::lane_mask(blk.mask);
+      bool by_respond = blk.states != 0;
       simd::V3 f{};
       if (!by_respond) {
         const simd::V3 uj = simd::load3(U + 3 * j0);
-        const simd::S6 sj = simd::load_sym(S + 6 * j0);
+        const simd::S6 sj = simd::load_sym(S, j0);
         const v8d ux = uj.x - ui.x, uy = uj.y - ui.y, uz = uj.z - ui.z;
         // Mean strain times n l: the shear deformation's source (Eq. 5).
         const v8d exx = 0.5 * (si.xx + sj.xx), eyy = 0.5 * (si.yy + sj.yy), ezz = 0.5 * (si.zz + sj.zz);
         const v8d eyz = 0.5 * (si.yz + sj.yz), exz = 0.5 * (si.xz + sj.xz), exy = 0.5 * (si.xy + sj.xy);
-        const v8d wx = (exx * nx + exy * ny + exz * nz) * len;
-        const v8d wy = (exy * nx + eyy * ny + eyz * nz) * len;
-        const v8d wz = (exz * nx + eyz * ny + ezz * nz) * len;
-        const v8d wn = wx * nx + wy * ny + wz * nz;
-        const v8d sx = wx - wn * nx, sy = wy - wn * ny, sz = wz - wn * nz;
-        const v8d stretch = ux * nx + uy * ny + uz * nz;
-        const v8d us2 = sx * sx + sy * sy + sz * sz;
-        // A bond that leaves the regime (or a NaN) is evaluated by respond(), which breaks it.
-        by_respond = simd::any(~((stretch < r.un_star) & (us2 < r.us_star2)));
-        const v8d a = r.kn * stretch;
-        f = {a * nx + r.ks * sx, a * ny + r.ks * sy, a * nz + r.ks * sz};
+        simd::with_pattern(simd::nonzero_pattern(nx, ny, nz), [&](auto pattern) {
+          constexpr unsigned NZ = decltype(pattern)::value;
+          const v8d wx = simd::dot<NZ>(exx, exy, exz, nx, ny, nz) * len;
+          const v8d wy = simd::dot<NZ>(exy, eyy, eyz, nx, ny, nz) * len;
+          const v8d wz = simd::dot<NZ>(exz, eyz, ezz, nx, ny, nz) * len;
+          const v8d wn = simd::dot<NZ>(wx, wy, wz, nx, ny, nz);
+          const v8d sx = simd::minus_if<bool(NZ & 1u)>(wx, wn, nx);
+          const v8d sy = simd::minus_if<bool(NZ & 2u)>(wy, wn, ny);
+          const v8d sz = simd::minus_if<bool(NZ & 4u)>(wz, wn, nz);
+          const v8d stretch = simd::dot<NZ>(ux, uy, uz, nx, ny, nz);
+          const v8d us2 = sx * sx + sy * sy + sz * sz;
+          // A bond that leaves the regime (or a NaN) is evaluated by respond(), which breaks it; lanes
+          // without a bond are discarded.
+          by_respond = simd::any(on & ~((stretch < r.un_star) & (us2 < r.us_star2)));
+          const v8d a = r.kn * stretch;
+          f = {simd::select(on, simd::minus_if<bool(NZ & 1u)>(r.ks * sx, a, -nx)),
+               simd::select(on, simd::minus_if<bool(NZ & 2u)>(r.ks * sy, a, -ny)),
+               simd::select(on, simd::minus_if<bool(NZ & 4u)>(r.ks * sz, a, -nz))};
+        });
       }
       if (by_respond) {  // rare: a broken bond, or one that breaks now
-        for (std::size_t l = 0; l < L; ++l) {
+        for (std::size_t l = 0, q = 0; l < L; ++l) {
+          if (!(blk.mask & (1u << l))) continue;
           Vec3 fl = Vec3::Zero();
           double ml = 0;
-          bond_force_by_respond(p, b, laws, e + l, p.u[i0 + l], p.strain[i0 + l], fl, ml, broken, magnitude);
+          bond_force_by_respond(p, b, laws, e + q++, p.u[i0 + l], p.strain[i0 + l], fl, ml, broken,
+                                magnitude);
           fi.x[l] += fl.x();
           fi.y[l] += fl.y();
           fi.z[l] += fl.z();
           mi[l] += ml;
         }
+        e += blk.count;
         continue;
       }
+      e += blk.count;
       fi.x += f.x;
       fi.y += f.y;
       fi.z += f.z;

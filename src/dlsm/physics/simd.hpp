@@ -1,11 +1,13 @@
 // Eight-lane double vectors (GCC/Clang vector extensions: AVX-512 registers with -march=native, pairs of
 // narrower registers otherwise) and the loads and stores that turn 8 consecutive particles' Vec3 (stride
-// 3) or Sym3 (stride 6) into one vector per component and back. Used by the lane-block kernels, whose
-// particles are 8 consecutive indices (model/bonds.hpp, kBlockLanes). No intrinsics: the same code is
-// correct on any target; only its speed depends on the instruction set.
+// 3, shuffled) or SymField tensors (six component arrays, plain loads) into one vector per component and
+// back. Used by the lane-block kernels, whose particles are 8 consecutive indices (model/bonds.hpp,
+// kBlockLanes). No intrinsics: the same code is correct on any target; only its speed depends on the
+// instruction set.
 #pragma once
 
 #include <cstring>
+#include <type_traits>
 
 #include "dlsm/core/types.hpp"
 #include "dlsm/model/bonds.hpp"
@@ -37,6 +39,77 @@ DLSM_INLINE bool any(v8l m) {
   long long a[8];
   std::memcpy(a, &m, sizeof a);
   return (a[0] | a[1] | a[2] | a[3] | a[4] | a[5] | a[6] | a[7]) != 0;
+}
+
+// Lanes set in an 8-bit mask (bit l: lane l) as a comparison-style mask (all bits set or none).
+DLSM_INLINE v8l lane_mask(unsigned mask) {
+  const v8l bits{1, 2, 4, 8, 16, 32, 64, 128};
+  const long long m = mask;
+  return (v8l{m, m, m, m, m, m, m, m} & bits) != 0;
+}
+
+// v where m is set, +0.0 elsewhere.
+DLSM_INLINE v8d select(v8l m, v8d v) {
+  return (v8d)((v8l)v & m);
+}
+
+// Which components of a block's direction are non-zero: bit 0 x, bit 1 y, bit 2 z. Lattice directions
+// have one (face bonds) or two (edge bonds) non-zero components; the block kernels are instantiated per
+// pattern and leave out the products with the zero ones (a compiler may not drop x * 0.0 by itself).
+DLSM_INLINE unsigned nonzero_pattern(double x, double y, double z) {
+  return (x != 0.0 ? 1u : 0u) | (y != 0.0 ? 2u : 0u) | (z != 0.0 ? 4u : 0u);
+}
+
+// a x + b y + c z over the components that pattern NZ has.
+template <unsigned NZ>
+DLSM_INLINE v8d dot(v8d a, v8d b, v8d c, double x, double y, double z) {
+  constexpr bool X = NZ & 1u, Y = NZ & 2u, Z = NZ & 4u;
+  if constexpr (X && Y && Z)
+    return a * x + b * y + c * z;
+  else if constexpr (X && Y)
+    return a * x + b * y;
+  else if constexpr (X && Z)
+    return a * x + c * z;
+  else if constexpr (Y && Z)
+    return b * y + c * z;
+  else if constexpr (X)
+    return a * x;
+  else if constexpr (Y)
+    return b * y;
+  else if constexpr (Z)
+    return c * z;
+  else
+    return v8d{};
+}
+
+// a - w n if the component is in the pattern, a otherwise.
+template <bool On>
+DLSM_INLINE v8d minus_if(v8d a, v8d w, double n) {
+  if constexpr (On)
+    return a - w * n;
+  else
+    return a;
+}
+
+// Calls fn(std::integral_constant<unsigned, NZ>{}) with the run-time pattern nz as a constant.
+template <class Fn>
+DLSM_INLINE void with_pattern(unsigned nz, Fn&& fn) {
+  switch (nz) {
+    case 1:
+      return fn(std::integral_constant<unsigned, 1>{});
+    case 2:
+      return fn(std::integral_constant<unsigned, 2>{});
+    case 3:
+      return fn(std::integral_constant<unsigned, 3>{});
+    case 4:
+      return fn(std::integral_constant<unsigned, 4>{});
+    case 5:
+      return fn(std::integral_constant<unsigned, 5>{});
+    case 6:
+      return fn(std::integral_constant<unsigned, 6>{});
+    default:
+      return fn(std::integral_constant<unsigned, 7>{});
+  }
 }
 
 struct V3 {
@@ -78,27 +151,38 @@ struct S6 {
   v8d xx, yy, zz, yz, xz, xy;
 };
 
-// 8 consecutive Sym3 (xx yy zz yz xz xy each): 16 consecutive triples, (xx yy zz) and (yz xz xy) in turn.
-DLSM_INLINE S6 load_sym(const double* p) {
-  const V3 t1 = load3(p), t2 = load3(p + 24);
-  return {__builtin_shufflevector(t1.x, t2.x, 0, 2, 4, 6, 8, 10, 12, 14),
-          __builtin_shufflevector(t1.y, t2.y, 0, 2, 4, 6, 8, 10, 12, 14),
-          __builtin_shufflevector(t1.z, t2.z, 0, 2, 4, 6, 8, 10, 12, 14),
-          __builtin_shufflevector(t1.x, t2.x, 1, 3, 5, 7, 9, 11, 13, 15),
-          __builtin_shufflevector(t1.y, t2.y, 1, 3, 5, 7, 9, 11, 13, 15),
-          __builtin_shufflevector(t1.z, t2.z, 1, 3, 5, 7, 9, 11, 13, 15)};
+// The component arrays of a SymField, for lane loads and stores at any particle index.
+struct SymArrays {
+  double* c[6];
+  explicit SymArrays(SymField& f) {
+    for (int k = 0; k < 6; ++k) c[k] = f.component(k);
+  }
+};
+struct ConstSymArrays {
+  const double* c[6];
+  explicit ConstSymArrays(const SymField& f) {
+    for (int k = 0; k < 6; ++k) c[k] = f.component(k);
+  }
+};
+
+// Tensors k .. k + 7 as lanes: six plain vector loads (struct of arrays, no shuffles).
+DLSM_INLINE S6 load_sym(const ConstSymArrays& a, std::size_t k) {
+  return {load(a.c[0] + k), load(a.c[1] + k), load(a.c[2] + k),
+          load(a.c[3] + k), load(a.c[4] + k), load(a.c[5] + k)};
+}
+DLSM_INLINE S6 load_sym(const SymArrays& a, std::size_t k) {
+  return {load(a.c[0] + k), load(a.c[1] + k), load(a.c[2] + k),
+          load(a.c[3] + k), load(a.c[4] + k), load(a.c[5] + k)};
 }
 
-// p[k] += s for 8 consecutive Sym3.
-DLSM_INLINE void add_sym(double* p, const S6& s) {
-  const V3 t1{__builtin_shufflevector(s.xx, s.yz, 0, 8, 1, 9, 2, 10, 3, 11),
-              __builtin_shufflevector(s.yy, s.xz, 0, 8, 1, 9, 2, 10, 3, 11),
-              __builtin_shufflevector(s.zz, s.xy, 0, 8, 1, 9, 2, 10, 3, 11)};
-  const V3 t2{__builtin_shufflevector(s.xx, s.yz, 4, 12, 5, 13, 6, 14, 7, 15),
-              __builtin_shufflevector(s.yy, s.xz, 4, 12, 5, 13, 6, 14, 7, 15),
-              __builtin_shufflevector(s.zz, s.xy, 4, 12, 5, 13, 6, 14, 7, 15)};
-  add3(p, t1);
-  add3(p + 24, t2);
+// Tensors k .. k + 7 += s.
+DLSM_INLINE void add_sym(const SymArrays& a, std::size_t k, const S6& s) {
+  store(a.c[0] + k, load(a.c[0] + k) + s.xx);
+  store(a.c[1] + k, load(a.c[1] + k) + s.yy);
+  store(a.c[2] + k, load(a.c[2] + k) + s.zz);
+  store(a.c[3] + k, load(a.c[3] + k) + s.yz);
+  store(a.c[4] + k, load(a.c[4] + k) + s.xz);
+  store(a.c[5] + k, load(a.c[5] + k) + s.xy);
 }
 
 }  // namespace dlsm::simd

@@ -97,7 +97,7 @@ void reset(Model& m, const std::vector<Vec3>& v0) {
   auto& p = m.particles;
   std::fill(p.u.begin(), p.u.end(), Vec3::Zero());
   std::fill(p.f.begin(), p.f.end(), Vec3::Zero());
-  std::fill(p.strain.begin(), p.strain.end(), Sym3{});
+  p.strain.zero();
   p.v = v0;
   std::fill(m.bonds.state.begin(), m.bonds.state.end(), std::uint8_t{kIntact});
   for (JointBonds* g : {&m.joint_mc, &m.joint_urd}) std::fill(g->state.begin(), g->state.end(), JointState{});

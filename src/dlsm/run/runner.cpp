@@ -201,10 +201,10 @@ toml::table derived_table(const Model& m, const CaseSpec& c, double dt, double d
 
 // Local strain plus the in-situ pre-strain, if any.
 std::vector<Sym3> total_strain(const Particles& p) {
-  if (p.prestrain.empty()) return p.strain;
+  if (p.prestrain.empty()) return p.strain.to_vector();
   std::vector<Sym3> out(p.strain.size());
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const Sym3 &a = p.strain[i], &b = p.prestrain[i];
+    const Sym3 a = p.strain[i], &b = p.prestrain[i];
     out[i] = {a.xx + b.xx, a.yy + b.yy, a.zz + b.zz, a.yz + b.yz, a.xz + b.xz, a.xy + b.xy};
   }
   return out;

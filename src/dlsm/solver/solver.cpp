@@ -108,21 +108,26 @@ void Solver::step(bool measure) {
     for (const auto& set : cond_.loads)
       for (const auto& fl : set.force) ratio_den += fl.norm() * set.scale(stage_time_);
   }
+  // Branch-free over the components (the loop vectorises); a fixed component keeps its prescribed
+  // velocity. Local damping opposes the velocity with a fraction of the unbalanced force (none at v = 0).
+  double* V = p.v.data()->data();
+  double* Ux = p.u.data()->data();
+  const double* Fp = p.f.data()->data();
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const double m = p.mass[i];
-    const std::uint8_t fx = p.fixed[i];
-    Vec3 F = p.f[i] + m * g;
-    for (int c = 0; c < 3; ++c) {
-      if (fx & (1u << c)) continue;
-      double vc = p.v[i][c];
-      double Fc = F[c];
-      // Local damping opposes the velocity with a fraction of the unbalanced force.
-      if (alpha > 0 && vc != 0.0) Fc -= alpha * std::abs(Fc) * (vc > 0 ? 1.0 : -1.0);
+    const double dt_m = dt / m;  // one division per particle, not one per component
+    const unsigned fx = p.fixed[i];
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double vc = V[3 * i + c];
+      double Fc = Fp[3 * i + c] + m * g[static_cast<Eigen::Index>(c)];
+      const double sign = vc > 0.0 ? 1.0 : (vc < 0.0 ? -1.0 : 0.0);
+      if (alpha > 0) Fc -= alpha * std::abs(Fc) * sign;
       Fc -= visc * m * vc;
-      p.v[i][c] = vc + Fc / m * dt;
+      const double vn = (fx & (1u << c)) ? vc : vc + Fc * dt_m;
+      V[3 * i + c] = vn;
+      Ux[3 * i + c] += vn * dt;
     }
-    p.u[i] += p.v[i] * dt;
   }
   if (measure) last_ratio_ = ratio_den > 0 ? ratio_num / ratio_den : 0.0;
   time_ += dt;
