@@ -176,6 +176,8 @@ void block_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
     const std::size_t i0 = sl.blocks[k].i0;
     const simd::V3 ui = simd::load3(U + 3 * i0);
     const simd::S6 si = simd::load_sym(S, i0);
+    // Half of eps_i, once per chunk: the mean strain of a lane is then one FMA per component.
+    const simd::S6 hi{0.5 * si.xx, 0.5 * si.yy, 0.5 * si.zz, 0.5 * si.yz, 0.5 * si.xz, 0.5 * si.xy};
     simd::V3 fi{};
     v8d mi{};
     for (; k < k1 && sl.blocks[k].i0 == i0; ++k) {
@@ -192,8 +194,8 @@ void block_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
         const simd::S6 sj = simd::load_sym(S, j0);
         const v8d ux = uj.x - ui.x, uy = uj.y - ui.y, uz = uj.z - ui.z;
         // Mean strain times n l: the shear deformation's source (Eq. 5).
-        const v8d exx = 0.5 * (si.xx + sj.xx), eyy = 0.5 * (si.yy + sj.yy), ezz = 0.5 * (si.zz + sj.zz);
-        const v8d eyz = 0.5 * (si.yz + sj.yz), exz = 0.5 * (si.xz + sj.xz), exy = 0.5 * (si.xy + sj.xy);
+        const v8d exx = hi.xx + 0.5 * sj.xx, eyy = hi.yy + 0.5 * sj.yy, ezz = hi.zz + 0.5 * sj.zz;
+        const v8d eyz = hi.yz + 0.5 * sj.yz, exz = hi.xz + 0.5 * sj.xz, exy = hi.xy + 0.5 * sj.xy;
         simd::with_pattern(simd::nonzero_pattern(nx, ny, nz), [&](auto pattern) {
           constexpr unsigned NZ = decltype(pattern)::value;
           const v8d wx = simd::dot<NZ>(exx, exy, exz, nx, ny, nz) * len;

@@ -34,11 +34,12 @@ DLSM_INLINE v8d broadcast(double a) {
   return v8d{a, a, a, a, a, a, a, a};
 }
 
-// True when any lane of a comparison result is set.
+// True when any lane of a comparison result is set (an OR tree in the vector unit, one extraction).
 DLSM_INLINE bool any(v8l m) {
-  long long a[8];
-  std::memcpy(a, &m, sizeof a);
-  return (a[0] | a[1] | a[2] | a[3] | a[4] | a[5] | a[6] | a[7]) != 0;
+  const v8l a = m | __builtin_shufflevector(m, m, 4, 5, 6, 7, 0, 1, 2, 3);
+  const v8l b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1, 2, 3, 0, 1);
+  const v8l c = b | __builtin_shufflevector(b, b, 1, 0, 1, 0, 1, 0, 1, 0);
+  return c[0] != 0;
 }
 
 // Lanes set in an 8-bit mask (bit l: lane l) as a comparison-style mask (all bits set or none).
