@@ -43,19 +43,18 @@ void expect_valid_blocks(const Model& m, const std::set<std::pair<Index, Index>>
   const auto& sl = b.slabs;
   const auto n = static_cast<std::size_t>(m.particles.size());
   ASSERT_EQ(sl.blocks_end.size(), sl.count());
-  ASSERT_EQ(sl.first_block.size(), sl.count() + 1);
+  ASSERT_EQ(sl.blocks.size(), sl.count());
   std::set<std::pair<Index, Index>> seen;
-  std::size_t k = 0;
   for (std::size_t s = 0; s < sl.count(); ++s) {
     const std::size_t e0 = sl.begin[s], eb = sl.tail_begin(s), e1 = sl.begin[s + 1];
     ASSERT_LE(e0, eb);
     ASSERT_LE(eb, e1);
-    ASSERT_EQ(sl.first_block[s], k);
+    std::size_t k = 0;
     std::set<std::size_t> chunks_done;
     std::size_t prev_chunk = n;
     for (std::size_t e = e0; e < eb; ++k) {
-      ASSERT_LT(k, sl.blocks.size());
-      const LaneBlockInfo& info = sl.blocks[k];
+      ASSERT_LT(k, sl.blocks[s].size());
+      const LaneBlockInfo& info = sl.blocks[s][k];
       const unsigned mask = info.mask;
       ASSERT_GE(std::popcount(mask), 2);
       const std::size_t i0 = chunk_of(b.i[e]);
@@ -85,12 +84,11 @@ void expect_valid_blocks(const Model& m, const std::set<std::pair<Index, Index>>
       e += r;
       ASSERT_LE(e, eb);
     }
+    EXPECT_EQ(k, sl.blocks[s].size());
     for (std::size_t e = eb; e + 1 < e1; ++e)
       EXPECT_LE(std::make_tuple(b.i[e], b.j[e]), std::make_tuple(b.i[e + 1], b.j[e + 1]));
     for (std::size_t e = e0; e < e1; ++e) EXPECT_TRUE(seen.insert({b.i[e], b.j[e]}).second);
   }
-  EXPECT_EQ(k, sl.blocks.size());
-  EXPECT_EQ(sl.first_block[sl.count()], k);
   EXPECT_EQ(seen, pairs);
 }
 
@@ -110,7 +108,8 @@ TEST(LaneBlocks, BlocksHoldConsecutiveParticlesOfOneDirection) {
   EXPECT_GT(share, 0.9);
   EXPECT_LT(share, 1.0);
   std::size_t partial = 0;
-  for (const auto& info : m.bonds.slabs.blocks) partial += info.mask != 0xFF;
+  for (const auto& slab : m.bonds.slabs.blocks)
+    for (const auto& info : slab) partial += info.mask != 0xFF;
   EXPECT_GT(partial, 0u);
 
   // The joint set removes cut bonds from the continuum: blocks are formed from the remaining ones.

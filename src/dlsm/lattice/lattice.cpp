@@ -382,7 +382,7 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
   const auto n = static_cast<std::size_t>(n_particles);
   DLSM_CHECK(sl.width % kBlockLanes == 0, "slab width is not a multiple of the block lanes");
   sl.blocks_end.assign(sl.count(), 0);
-  std::vector<std::vector<LaneBlockInfo>> blocks(sl.count());
+  sl.blocks.assign(sl.count(), {});
   // A permutation stays inside its slab, so the slabs are rearranged independently, in place.
 #pragma omp parallel
   {
@@ -394,7 +394,8 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
     for (std::size_t s = 0; s < sl.count(); ++s) {
       const std::size_t e0 = sl.begin[s], e1 = sl.begin[s + 1];
       const std::size_t first = std::min(n, s * sl.width), last = std::min(n, first + sl.width);
-      lane_block_order(b, e0, e1, first, last, n, order, blocks[s], &sl.blocks_end[s]);
+      lane_block_order(b, e0, e1, first, last, n, order, sl.blocks[s], &sl.blocks_end[s]);
+      sl.blocks[s].shrink_to_fit();
       permute_range(b.i, e0, order, si);
       permute_range(b.j, e0, order, si);
       permute_range(b.dir, e0, order, sd);
@@ -402,17 +403,7 @@ void arrange_lane_blocks(ContinuumBonds& b, Index n_particles) {
       permute_range(b.state, e0, order, s8);
     }
   }
-  sl.first_block.assign(sl.count() + 1, 0);
-  std::size_t total = 0;
-  for (const auto& v : blocks) total += v.size();
-  sl.blocks.clear();
-  sl.blocks.reserve(total);
-  for (std::size_t s = 0; s < sl.count(); ++s) {
-    sl.first_block[s] = sl.blocks.size();
-    sl.blocks.insert(sl.blocks.end(), blocks[s].begin(), blocks[s].end());
-    std::vector<LaneBlockInfo>().swap(blocks[s]);
-  }
-  sl.first_block[sl.count()] = sl.blocks.size();
+  release_free_memory();  // the worker threads' scratch would otherwise stay resident in their arenas
 }
 
 void slab_bonds(ContinuumBonds& b, Index n_particles) {

@@ -36,7 +36,8 @@ struct BondGeometry {
 // j = i0 + l + a constant offset. A block's particles are contiguous in memory, so the block kernel
 // evaluates its bonds as SIMD lanes. blocks[k] describes block k (the kernel reads these 12 bytes
 // instead of 8 bonds' i, j, dir and law); its bonds are stored in lane order, popcount(mask) of them;
-// slab s has the blocks [first_block[s], first_block[s + 1]). The blocks of one chunk are consecutive. A
+// slab s has the blocks blocks[s] (one vector per slab: built in parallel, never copied into one). The
+// blocks of one chunk are consecutive. A
 // lane without a bond is computed on real particles (i0 + l, j0 + l < n, in the slab's two slabs) and its
 // result discarded. The rest of the slab, [blocks_end[s], begin[s + 1]), is in (i, j) order and evaluated
 // bond by bond. The width is a multiple of kBlockLanes so that a chunk never straddles two slabs. Empty
@@ -56,15 +57,16 @@ struct BondSlabs {
   std::size_t width = 1;
   std::vector<std::size_t> begin{0, 0};
   std::vector<std::size_t> blocks_end;
-  std::vector<std::size_t> first_block;  // count() + 1 entries
-  std::vector<LaneBlockInfo> blocks;
+  std::vector<std::vector<LaneBlockInfo>> blocks;  // per slab
   std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
   // First bond of slab s that is not in a lane block.
   std::size_t tail_begin(std::size_t s) const { return blocks_end.empty() ? begin[s] : blocks_end[s]; }
-  // Blocks of slab s: [first, second).
-  std::pair<std::size_t, std::size_t> block_range(std::size_t s) const {
-    if (first_block.empty()) return {0, 0};
-    return {first_block[s], first_block[s + 1]};
+  // Number of lane blocks of slab s.
+  std::size_t block_count(std::size_t s) const { return blocks.empty() ? 0 : blocks[s].size(); }
+  std::size_t block_count() const {
+    std::size_t k = 0;
+    for (const auto& v : blocks) k += v.size();
+    return k;
   }
   // Number of bonds in lane blocks.
   std::size_t in_blocks() const {
@@ -74,7 +76,6 @@ struct BondSlabs {
   }
   void clear_blocks() {
     blocks_end.clear();
-    first_block.clear();
     blocks.clear();
   }
 };

@@ -90,14 +90,15 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
       // Lane blocks: the blocks of one chunk of 8 particles i0.. (one per direction) sum G_i in 9 lane
       // vectors; each block scatters sym(du w^T) to its 8 consecutive j (simd.hpp).
       std::size_t e = sl.begin[s];
-      for (auto [k, k1] = sl.block_range(s); k < k1;) {
-        const std::size_t i0 = sl.blocks[k].i0;
+      const std::vector<LaneBlockInfo>* blocks = sl.blocks.empty() ? nullptr : &sl.blocks[s];
+      for (std::size_t k = 0, k1 = sl.block_count(s); k < k1;) {
+        const std::size_t i0 = (*blocks)[k].i0;
         const simd::V3 ui = simd::load3(U + 3 * i0);
         simd::v8d G[9] = {};  // row-major sum du dx^T per lane
-        for (; k < k1 && sl.blocks[k].i0 == i0; ++k) {
-          const LaneBlock blk = lane_block(b, sl.blocks[k], e);
+        for (; k < k1 && (*blocks)[k].i0 == i0; ++k) {
+          const LaneBlock blk = lane_block(b, (*blocks)[k], e);
           const std::size_t j0 = blk.j0;
-          const auto& g = b.directions[sl.blocks[k].dir];
+          const auto& g = b.directions[(*blocks)[k].dir];
           const double dx = g.n.x() * g.l, dy = g.n.y() * g.l, dz = g.n.z() * g.l;
           if (blk.states != 0) {  // a broken bond leaves the cluster: this block bond by bond (rare)
             const Vec3 d{dx, dy, dz};

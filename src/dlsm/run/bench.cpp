@@ -177,6 +177,7 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
     r.particles = static_cast<long long>(np);
     r.continuum_bonds = static_cast<long long>(m.bonds.size());
     r.block_bonds = static_cast<long long>(m.bonds.slabs.in_blocks());
+    r.lane_blocks = static_cast<long long>(m.bonds.slabs.block_count());
     r.joint_bonds = static_cast<long long>(m.joint_mc.size() + m.joint_urd.size());
     r.bonds = r.continuum_bonds + r.joint_bonds;
     r.joint_planes = planes;
@@ -203,6 +204,7 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
                  {"particles", r.particles},
                  {"continuum_bonds", r.continuum_bonds},
                  {"block_bonds", r.block_bonds},
+                 {"lane_blocks", r.lane_blocks},
                  {"joint_bonds", r.joint_bonds},
                  {"bonds", r.bonds},
                  {"joint_planes", r.joint_planes},

@@ -27,6 +27,7 @@ struct BenchRecord {
   long long particles = 0;
   long long continuum_bonds = 0;
   long long block_bonds = 0;  // continuum bonds in lane blocks (SIMD kernel)
+  long long lane_blocks = 0;  // number of lane blocks (12 bytes each)
   long long joint_bonds = 0;
   long long bonds = 0;   // continuum + joint
   int joint_planes = 0;  // planes of the joint set (0: no joints)
