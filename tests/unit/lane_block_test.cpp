@@ -17,24 +17,6 @@
 namespace dlsm {
 namespace {
 
-Model jointed_block() {
-  LatticeSpec lat;
-  Material rock;
-  rock.name = "rock";
-  rock.E = 1e9;
-  rock.nu = 0.2;
-  rock.density = 2450;
-  Body block;
-  block.name = "block";
-  block.shape.lo = Vec3::Zero();
-  block.shape.hi = Vec3(20, 12, 14);
-  Joint jt;
-  jt.name = "set";
-  jt.props.kn = jt.props.ks = 1e9;
-  jt.surfaces = joints::joint_set("set", 60.0, 30.0, Vec3(10, 6, 7), 4.0, block.shape.lo, block.shape.hi);
-  return build_model(lat, {rock}, {block}, {jt});
-}
-
 // Every block: up to 8 bonds of one direction and law on the lanes of its mask, i = i0 + l with i0 a
 // multiple of 8 inside the slab, j = j0 + l with every lane's j0 + l a particle; blocks of one chunk
 // consecutive; the tail in (i, j) order; the same set of bonds as before the arrangement.
@@ -113,7 +95,7 @@ TEST(LaneBlocks, BlocksHoldConsecutiveParticlesOfOneDirection) {
   EXPECT_GT(partial, 0u);
 
   // The joint set removes cut bonds from the continuum: blocks are formed from the remaining ones.
-  const Model mj = jointed_block();
+  const Model mj = testing::make_jointed_block();
   expect_valid_blocks(mj, pairs_of(mj.bonds));
   EXPECT_GT(mj.bonds.slabs.in_blocks(), 0u);
 }

@@ -110,21 +110,7 @@ TEST(Lattice, SlabsSeparateBondsOfOneParity) {
   expect_valid_slabs(m.bonds, static_cast<std::size_t>(m.particles.size()));
 
   // With a joint set: the kept continuum bonds and the joint bonds are partitioned separately.
-  LatticeSpec lat;
-  Material rock;
-  rock.name = "rock";
-  rock.E = 1e9;
-  rock.nu = 0.2;
-  rock.density = 2450;
-  Body block;
-  block.name = "block";
-  block.shape.lo = Vec3::Zero();
-  block.shape.hi = Vec3(20, 12, 14);
-  Joint jt;
-  jt.name = "set";
-  jt.props.kn = jt.props.ks = 1e9;
-  jt.surfaces = joints::joint_set("set", 60.0, 30.0, Vec3(10, 6, 7), 4.0, block.shape.lo, block.shape.hi);
-  const Model mj = build_model(lat, {rock}, {block}, {jt});
+  const Model mj = testing::make_jointed_block();
   ASSERT_GT(mj.joint_mc.size(), 0u);
   expect_valid_slabs(mj.bonds, static_cast<std::size_t>(mj.particles.size()));
   expect_valid_slabs(mj.joint_mc, static_cast<std::size_t>(mj.particles.size()));

@@ -13,7 +13,7 @@
 #include "dlsm/model/bonds.hpp"
 
 // The vectors are passed and returned only between always-inline functions, so GCC's ABI note for 64-byte
-// vectors on targets without AVX-512 (-Wpsabi, off in CMakeLists.txt) does not apply.
+// vectors on targets without AVX-512 (-Wpsabi, off in CMakeLists.txt for GCC and Clang) does not apply.
 namespace dlsm::simd {
 
 using v8d = double __attribute__((vector_size(64)));
@@ -152,26 +152,20 @@ struct S6 {
   v8d xx, yy, zz, yz, xz, xy;
 };
 
-// The component arrays of a SymField, for lane loads and stores at any particle index.
-struct SymArrays {
-  double* c[6];
-  explicit SymArrays(SymField& f) {
+// The component arrays of a SymField (const or not), for lane loads and stores at any particle index.
+template <class Field, class Scalar>
+struct SymArraysOf {
+  Scalar* c[6];
+  explicit SymArraysOf(Field& f) {
     for (int k = 0; k < 6; ++k) c[k] = f.component(k);
   }
 };
-struct ConstSymArrays {
-  const double* c[6];
-  explicit ConstSymArrays(const SymField& f) {
-    for (int k = 0; k < 6; ++k) c[k] = f.component(k);
-  }
-};
+using SymArrays = SymArraysOf<SymField, double>;
+using ConstSymArrays = SymArraysOf<const SymField, const double>;
 
 // Tensors k .. k + 7 as lanes: six plain vector loads (struct of arrays, no shuffles).
-DLSM_INLINE S6 load_sym(const ConstSymArrays& a, std::size_t k) {
-  return {load(a.c[0] + k), load(a.c[1] + k), load(a.c[2] + k),
-          load(a.c[3] + k), load(a.c[4] + k), load(a.c[5] + k)};
-}
-DLSM_INLINE S6 load_sym(const SymArrays& a, std::size_t k) {
+template <class Field, class Scalar>
+DLSM_INLINE S6 load_sym(const SymArraysOf<Field, Scalar>& a, std::size_t k) {
   return {load(a.c[0] + k), load(a.c[1] + k), load(a.c[2] + k),
           load(a.c[3] + k), load(a.c[4] + k), load(a.c[5] + k)};
 }
