@@ -6,7 +6,7 @@
 #
 #   --threads N  threads per run (default 2)
 #   --reuse      skip a run whose result directory already holds a summary.json with status "completed"
-#   --no-fine    3.1 at d = 1 and 0.5 m only (the d = 0.25 m runs take 1-2 min each on 2 threads)
+#   --no-fine    3.1 at d = 1 and 0.5 m only (the d = 0.25 m runs take ~20 s each on 2 threads, release build)
 #   --dlsm PATH  the program (default build/ci/apps/dlsm/dlsm; build it with cmake --build --preset ci)
 #   --img DIR    where the PNGs go (default docs/img)
 #
