@@ -43,15 +43,6 @@ struct Sym3 {
             xz * v.x() + yz * v.y() + zz * v.z()};
   }
   double trace() const { return xx + yy + zz; }
-  DLSM_INLINE Sym3& operator+=(const Sym3& o) {
-    xx += o.xx;
-    yy += o.yy;
-    zz += o.zz;
-    yz += o.yz;
-    xz += o.xz;
-    xy += o.xy;
-    return *this;
-  }
 };
 
 DLSM_INLINE Sym3 mean(const Sym3& a, const Sym3& b) {

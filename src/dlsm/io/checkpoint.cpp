@@ -51,14 +51,9 @@ std::vector<double> flat3(const std::vector<Vec3>& v) {
     for (int c = 0; c < 3; ++c) out[3 * i + static_cast<std::size_t>(c)] = v[i][c];
   return out;
 }
-std::vector<double> flat_sym(const std::vector<Sym3>& v) {
-  std::vector<double> out;
-  out.reserve(v.size() * 6);
-  for (const auto& s : v) out.insert(out.end(), {s.xx, s.yy, s.zz, s.yz, s.xz, s.xy});
-  return out;
-}
-
-std::vector<double> flat_sym(const SymField& v) {
+// Any indexable sequence of Sym3 (std::vector<Sym3>, SymField) as xx yy zz yz xz xy per tensor.
+template <class Tensors>
+std::vector<double> flat_sym(const Tensors& v) {
   std::vector<double> out;
   out.reserve(v.size() * 6);
   for (std::size_t i = 0; i < v.size(); ++i) {

@@ -287,12 +287,8 @@ void apply_bond_order(ContinuumBonds& b, std::vector<std::uint32_t>& order) {
   release_free_memory();
 }
 
-}  // namespace
-
-namespace {
-
 // Lane-block order of the bonds [e0, e1) of one slab (particles [first, last) of n), as bond indices, and
-// the blocks' lane masks; sets *blocks_end to the first bond after the blocks. Needs the slab's bonds sorted
+// the blocks' descriptors; sets *blocks_end to the first bond after the blocks. Needs the slab's bonds sorted
 // by i with i < j (generated bonds, and any subset of them, are); otherwise the order is unchanged and there
 // are no blocks. A block needs at least kMinLanes bonds (fewer are cheaper bond by bond).
 void lane_block_order(const ContinuumBonds& b, std::size_t e0, std::size_t e1, std::size_t first,

@@ -51,9 +51,10 @@ std::vector<Vec3> lattice_points(const LatticeSpec& spec, const Vec3& origin, co
 ContinuumBonds generate_bonds(const std::vector<Vec3>& x0, double bond_radius, double d);
 
 // Slab partition of the pairs (i[e], j[e]) over n_particles (see BondSlabs): width = max(max |j - i|,
-// kMinSlabWidth), slab of a pair = min(i, j) / width. Fills order with the stable permutation that stores
-// the pairs slab by slab (order[k] = the pair stored at k), or leaves it empty when they already are in
-// slab order (bonds generated in i order, and any subset of them, are).
+// kMinSlabWidth) rounded up to a multiple of kBlockLanes, widened (when 8 or more slabs fit) so that the
+// slabs are of equal size and a multiple of 4 of them; slab of a pair = min(i, j) / width. Fills order with
+// the stable permutation that stores the pairs slab by slab (order[k] = the pair stored at k), or leaves it
+// empty when they already are in slab order (bonds generated in i order, and any subset of them, are).
 inline constexpr std::size_t kMinSlabWidth = 256;
 BondSlabs slab_partition(const std::vector<Index>& i, const std::vector<Index>& j, Index n_particles,
                          std::vector<std::uint32_t>& order);
@@ -68,7 +69,8 @@ void apply_order(std::vector<T>& arr, const std::vector<I>& order) {
 }
 
 // Reorders the bonds of each slab into lane blocks followed by the rest in (i, j) order and sets
-// slabs.blocks_end (see BondSlabs). Depends on the model only: the same order for any thread count.
+// slabs.blocks and slabs.blocks_end (see BondSlabs). Depends on the model only: the same order for any thread
+// count.
 void arrange_lane_blocks(ContinuumBonds& bonds, Index n_particles);
 
 // Partitions the continuum bonds into slabs (see slab_partition), reordering them if needed, then

@@ -6,7 +6,7 @@
 #pragma once
 
 #include <cstdint>
-#include <utility>
+#include <span>
 #include <vector>
 
 #include "dlsm/core/types.hpp"
@@ -37,11 +37,10 @@ struct BondGeometry {
 // evaluates its bonds as SIMD lanes. blocks[k] describes block k (the kernel reads these 12 bytes
 // instead of 8 bonds' i, j, dir and law); its bonds are stored in lane order, popcount(mask) of them;
 // slab s has the blocks blocks[s] (one vector per slab: built in parallel, never copied into one). The
-// blocks of one chunk are consecutive. A
-// lane without a bond is computed on real particles (i0 + l, j0 + l < n, in the slab's two slabs) and its
-// result discarded. The rest of the slab, [blocks_end[s], begin[s + 1]), is in (i, j) order and evaluated
-// bond by bond. The width is a multiple of kBlockLanes so that a chunk never straddles two slabs. Empty
-// blocks_end: no blocks.
+// blocks of one chunk are consecutive. A lane without a bond is computed on real particles (i0 + l,
+// j0 + l < n, in the slab's two slabs) and its result discarded. The rest of the slab, [blocks_end[s],
+// begin[s + 1]), is in (i, j) order and evaluated bond by bond. The width is a multiple of kBlockLanes so
+// that a chunk never straddles two slabs. Empty blocks_end: no blocks.
 inline constexpr std::size_t kBlockLanes = 8;
 
 struct LaneBlockInfo {
@@ -61,8 +60,11 @@ struct BondSlabs {
   std::size_t count() const { return begin.empty() ? 0 : begin.size() - 1; }
   // First bond of slab s that is not in a lane block.
   std::size_t tail_begin(std::size_t s) const { return blocks_end.empty() ? begin[s] : blocks_end[s]; }
-  // Number of lane blocks of slab s.
-  std::size_t block_count(std::size_t s) const { return blocks.empty() ? 0 : blocks[s].size(); }
+  // The lane blocks of slab s (none when the blocks are cleared).
+  std::span<const LaneBlockInfo> slab_blocks(std::size_t s) const {
+    return blocks.empty() ? std::span<const LaneBlockInfo>{} : std::span<const LaneBlockInfo>{blocks[s]};
+  }
+  // Number of lane blocks of all slabs.
   std::size_t block_count() const {
     std::size_t k = 0;
     for (const auto& v : blocks) k += v.size();

@@ -90,15 +90,15 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
       // Lane blocks: the blocks of one chunk of 8 particles i0.. (one per direction) sum G_i in 9 lane
       // vectors; each block scatters sym(du w^T) to its 8 consecutive j (simd.hpp).
       std::size_t e = sl.begin[s];
-      const std::vector<LaneBlockInfo>* blocks = sl.blocks.empty() ? nullptr : &sl.blocks[s];
-      for (std::size_t k = 0, k1 = sl.block_count(s); k < k1;) {
-        const std::size_t i0 = (*blocks)[k].i0;
+      const auto blocks = sl.slab_blocks(s);
+      for (std::size_t k = 0, k1 = blocks.size(); k < k1;) {
+        const std::size_t i0 = blocks[k].i0;
         const simd::V3 ui = simd::load3(U + 3 * i0);
         simd::v8d G[9] = {};  // row-major sum du dx^T per lane
-        for (; k < k1 && (*blocks)[k].i0 == i0; ++k) {
-          const LaneBlock blk = lane_block(b, (*blocks)[k], e);
+        for (; k < k1 && blocks[k].i0 == i0; ++k) {
+          const LaneBlock blk = lane_block(b, blocks[k], e);
           const std::size_t j0 = blk.j0;
-          const auto& g = b.directions[(*blocks)[k].dir];
+          const auto& g = b.directions[blocks[k].dir];
           const double dx = g.n.x() * g.l, dy = g.n.y() * g.l, dz = g.n.z() * g.l;
           if (blk.states != 0) {  // a broken bond leaves the cluster: this block bond by bond (rare)
             const Vec3 d{dx, dy, dz};
@@ -160,8 +160,7 @@ void compute_strain(Particles& p, const ContinuumBonds& b) {
       }
       // The rest, in (i, j) order: the run of bonds of one i reads u_i once and sums its share of G_i in
       // registers; sym(G M^-1) is added once at the end of the run.
-      assert(e == sl.tail_begin(s));
-      e = sl.tail_begin(s);
+      assert(e == sl.tail_begin(s));  // the blocks end where the tail begins
       for (const std::size_t e1 = sl.begin[s + 1]; e < e1;) {
         const Index bi = b.i[e];
         const auto i = static_cast<std::size_t>(bi);

@@ -171,22 +171,22 @@ void block_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
   double* F = p.f.data()->data();
   double* M = magnitude ? magnitude->data() : nullptr;
   std::size_t e = sl.begin[s];
-  const std::vector<LaneBlockInfo>* blocks = sl.blocks.empty() ? nullptr : &sl.blocks[s];
-  for (std::size_t k = 0, k1 = sl.block_count(s); k < k1;) {
+  const auto blocks = sl.slab_blocks(s);
+  for (std::size_t k = 0, k1 = blocks.size(); k < k1;) {
     // One chunk of 8 particles i0..: u_i and eps_i loaded once, F_i summed over its blocks in lanes.
-    const std::size_t i0 = (*blocks)[k].i0;
+    const std::size_t i0 = blocks[k].i0;
     const simd::V3 ui = simd::load3(U + 3 * i0);
     const simd::S6 si = simd::load_sym(S, i0);
     // Half of eps_i, once per chunk: the mean strain of a lane is then one FMA per component.
     const simd::S6 hi{0.5 * si.xx, 0.5 * si.yy, 0.5 * si.zz, 0.5 * si.yz, 0.5 * si.xz, 0.5 * si.xy};
     simd::V3 fi{};
     v8d mi{};
-    for (; k < k1 && (*blocks)[k].i0 == i0; ++k) {
-      const LaneBlock blk = lane_block(b, (*blocks)[k], e);
+    for (; k < k1 && blocks[k].i0 == i0; ++k) {
+      const LaneBlock blk = lane_block(b, blocks[k], e);
       const std::size_t j0 = blk.j0;
-      const auto& g = b.directions[(*blocks)[k].dir];
+      const auto& g = b.directions[blocks[k].dir];
       const double nx = g.n.x(), ny = g.n.y(), nz = g.n.z(), len = g.l;
-      const LinearRegime r = laws[(*blocks)[k].law].linear_regime();
+      const LinearRegime r = laws[blocks[k].law].linear_regime();
       const simd::v8l on = simd::lane_mask(blk.mask);
       bool by_respond = blk.states != 0;
       simd::V3 f{};
