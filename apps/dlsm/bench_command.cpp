@@ -37,6 +37,9 @@ Command add_bench(CLI::App& parent) {
   b->add_option("--kinematics", a->opt.kinematics,
                 "solver.kinematics: small (the paper's linearised springs) or large (rotations of any size)")
       ->capture_default_str();
+  b->add_flag("--contacts", a->opt.contacts,
+              "also detect new contacts ([contact] defaults; needs --kinematics large): on the intact block "
+              "there are none to find, so this times the detection");
   b->add_option("--json", a->json,
                 "also write the results to this file (JSON array, one record per thread count)")
       ->check(non_empty());

@@ -542,6 +542,19 @@ void read_solver(TableReader& root, CaseSpec& c) {
   }
 }
 
+void read_contact(TableReader& root, CaseSpec& c) {
+  if (auto t = root.optional_table("contact")) {
+    ContactParams cp;
+    t->read_params(ContactParams::params(), cp);
+    t->finish();
+    if (c.kinematics != Kinematics::kLarge)
+      throw InputError(
+          "[contact]: new contacts need solver.kinematics = \"large\" (the small kinematics keeps the "
+          "paper's reference bond directions, which cannot follow blocks past failure)");
+    c.contact = cp;
+  }
+}
+
 void read_output(TableReader& root, CaseSpec& c, const std::set<std::string>& body_names) {
   if (auto o = root.optional_table("output")) {
     c.output.history_every =
@@ -855,6 +868,7 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   read_bodies(root, c, material_index, body_names);
   read_joints(root, c);
   read_solver(root, c);
+  read_contact(root, c);
   read_output(root, c, body_names);
   read_stages(root, c, material_index, body_names);
   root.finish();

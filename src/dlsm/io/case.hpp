@@ -13,6 +13,7 @@
 
 #include "dlsm/core/params.hpp"
 #include "dlsm/io/dfn_case.hpp"
+#include "dlsm/laws/contact.hpp"
 #include "dlsm/model/insitu.hpp"
 #include "dlsm/model/model.hpp"
 #include "dlsm/solver/conditions.hpp"
@@ -96,6 +97,7 @@ struct CaseSpec {
   CaseDfn dfn;             // the fractures of the joints with a `dfn` geometry, generated from `seed`
   double safety_factor = 0.5;
   Kinematics kinematics = Kinematics::kSmall;  // solver.kinematics
+  std::optional<ContactParams> contact;        // [contact]: new contacts (issue 15), none without the table
   std::optional<double> time_step;
   std::vector<StageSpec> stages;
   OutputSpec output;

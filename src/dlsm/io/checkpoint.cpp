@@ -4,7 +4,9 @@
 #include <hdf5.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
+#include <functional>
 #include <system_error>
 #include <tuple>
 #include <type_traits>
@@ -67,6 +69,7 @@ struct Dataset {
   std::variant<std::vector<double>, std::vector<std::uint8_t>> values;
   std::size_t size = 0;
   bool or_empty = false;
+  bool any_size = false;  // a list whose length is part of the state (the contacts)
 };
 
 template <class T>
@@ -111,6 +114,69 @@ void restore_member(const Dataset& d, States& state, Member member) {
   }
 }
 
+// With contacts: the bonds' released flags, then the touching contacts (pairs, shear force, flags) and the
+// largest overlap seen. Pairs that do not touch carry no history, and which ones the Verlet list holds does
+// not change a result (model/contacts.hpp): the list is rebuilt at the first step after a restore.
+void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
+  const auto& c = m.contacts;
+  if (!c.enabled) return;
+  out.push_back(dataset("bond_released", m.bonds.released, m.bonds.size()));
+  for_each_group(m.joint_groups, [&](const auto& g) {
+    using Law = typename std::decay_t<decltype(g)>::Law;
+    out.push_back(dataset(std::string(Law::kName) + "_released", g.released, g.size()));
+  });
+  std::vector<double> pairs, shear;
+  std::vector<std::uint8_t> flags;
+  for (std::size_t k = 0; k < c.list.size(); ++k) {
+    if (c.list.state[k].flags == 0 && c.list.state[k].shear == Vec3::Zero()) continue;
+    pairs.push_back(static_cast<double>(c.list.i[k]));
+    pairs.push_back(static_cast<double>(c.list.j[k]));
+    for (int a = 0; a < 3; ++a) shear.push_back(c.list.state[k].shear[a]);
+    flags.push_back(c.list.state[k].flags);
+  }
+  const auto any = [&](const char* name, auto values) {
+    Dataset d = dataset(name, std::move(values), 0);
+    d.any_size = true;
+    out.push_back(std::move(d));
+  };
+  any("contact_pairs", std::move(pairs));
+  any("contact_shear", std::move(shear));
+  any("contact_flags", std::move(flags));
+  out.push_back(dataset("contact_max_overlap", std::vector<double>{c.max_overlap}, 1));
+}
+
+// Restores what add_contact_sets wrote, from d[k...]; throws for a list that does not fit the model.
+void restore_contact_sets(const std::vector<Dataset>& d, std::size_t& k, Model& m,
+                          const std::function<void(const std::string&)>& corrupt) {
+  auto& c = m.contacts;
+  if (!c.enabled) return;
+  m.bonds.released = std::get<std::vector<std::uint8_t>>(d[k++].values);
+  for_each_group(m.joint_groups,
+                 [&](auto& g) { g.released = std::get<std::vector<std::uint8_t>>(d[k++].values); });
+  const auto& pairs = std::get<std::vector<double>>(d[k++].values);
+  const auto& shear = std::get<std::vector<double>>(d[k++].values);
+  const auto& flags = std::get<std::vector<std::uint8_t>>(d[k++].values);
+  const std::size_t count = flags.size();
+  if (pairs.size() != 2 * count || shear.size() != 3 * count)
+    corrupt(fmt::format("its contact datasets disagree ({} pairs, {} shear values, {} flags)",
+                        pairs.size() / 2, shear.size() / 3, count));
+  c.list.clear();
+  const double n = static_cast<double>(m.particles.x0.size());
+  for (std::size_t e = 0; e < count; ++e) {
+    const double i = pairs[2 * e], j = pairs[2 * e + 1];
+    const bool ordered = e == 0 || pairs[2 * e - 2] < i || (pairs[2 * e - 2] == i && pairs[2 * e - 1] < j);
+    if (!(i >= 0 && i < j && j < n && i == std::floor(i) && j == std::floor(j)) || !ordered)
+      corrupt(fmt::format("contact {} joins particles {} and {} (expected 0 <= i < j < {}, in order)", e, i,
+                          j, n));
+    c.list.i.push_back(static_cast<Index>(i));
+    c.list.j.push_back(static_cast<Index>(j));
+    c.list.property.push_back(0);  // set again by the rebuild
+    c.list.state.push_back(ContactState{vec3_at(shear, e), flags[e]});
+  }
+  c.max_overlap = std::get<std::vector<double>>(d[k++].values).at(0);
+  c.rebuild_needed = true;
+}
+
 // Every dynamic state array of the model, in a fixed order: particles, continuum bonds, in-situ pre-strain,
 // then per joint group (JointLaws order) its pre-deformation and every member its law's State lists.
 std::vector<Dataset> gather(const Model& m) {
@@ -130,11 +196,13 @@ std::vector<Dataset> gather(const Model& m) {
         [&](const auto&... f) { (out.push_back(state_member(law + "_" + f.name, g.state, f.member)), ...); },
         Law::State::fields());
   });
+  add_contact_sets(m, out);
   return out;
 }
 
 // Puts the datasets (in gather() order, sizes checked) back into the model.
-void scatter(const std::vector<Dataset>& d, Model& m) {
+void scatter(const std::vector<Dataset>& d, Model& m,
+             const std::function<void(const std::string&)>& corrupt) {
   auto& p = m.particles;
   const std::size_t n = p.x0.size();
   std::size_t k = 0;
@@ -159,6 +227,7 @@ void scatter(const std::vector<Dataset>& d, Model& m) {
     std::apply([&](const auto&... f) { (restore_member(d[k++], g.state, f.member), ...); },
                Law::State::fields());
   });
+  restore_contact_sets(d, k, m, corrupt);
 }
 
 std::uint64_t digest(const std::vector<Dataset>& sets) {
@@ -379,7 +448,8 @@ void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader&
     // A dataset of no values (the groups of joint laws no joint uses) is not written: a checkpoint holds what
     // its model needs, the same whatever laws JointLaws lists (read_checkpoint_state accepts their absence).
     for (const auto& d : sets)
-      if (d.size > 0) std::visit([&](const auto& v) { w.dataset(d.name.c_str(), v); }, d.values);
+      if (d.size > 0 || d.any_size)
+        std::visit([&](const auto& v) { w.dataset(d.name.c_str(), v); }, d.values);
     write_series(w, "particle_frames", h.particle_frames);
     write_series(w, "bond_frames", h.bond_frames);
     w.attribute("checksum", checksum(h, sets));
@@ -425,11 +495,11 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
   for (auto& d : sets) {
     // A dataset the model needs no value of (the group of a joint law that no joint uses) is not written, and
     // may be present in older checkpoints; empty, it adds nothing to the checksum either way.
-    if (d.size == 0 && !r.has(d.name.c_str())) continue;
+    if (d.size == 0 && !d.any_size && !r.has(d.name.c_str())) continue;
     std::visit(
         [&](auto& v) {
           using T = typename std::decay_t<decltype(v)>::value_type;
-          v = r.dataset<T>(d.name.c_str(), d.or_empty ? SIZE_MAX : d.size);
+          v = r.dataset<T>(d.name.c_str(), d.or_empty || d.any_size ? SIZE_MAX : d.size);
           if (d.or_empty && !(v.empty() || v.size() == d.size))
             r.corrupt(
                 fmt::format("dataset '{}' has {} values, the model needs 0 or {}", d.name, v.size(), d.size));
@@ -438,7 +508,7 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
   }
   if (checksum(header, sets) != r.attribute<std::uint64_t>("checksum"))
     r.corrupt("checksum mismatch (the file was modified or damaged)");
-  scatter(sets, m);
+  scatter(sets, m, [&](const std::string& why) { r.corrupt(why); });
 }
 
 }  // namespace dlsm::io

@@ -37,10 +37,8 @@ void add_joint_forces(Particles& p, Group& g, std::vector<JointEvent>& events,
 // history), in either kinematics.
 template <class Group>
 Vec3 joint_bond_force(const Particles& p, const Group& g, std::size_t e) {
-  if (p.large_kinematics()) {
-    const LargeJointBond lb = large_joint_kinematics(p, g, e);
-    return lb.q * g.laws[g.law[e]].respond(lb.k, g.state[e]).force;
-  }
+  if (p.large_kinematics())
+    return joint_released(g, e) ? Vec3(Vec3::Zero()) : large_joint_response(p, g, e).force;
   return g.laws[g.law[e]].respond(joint_kinematics(p, g, e), g.state[e]).force;
 }
 

@@ -146,15 +146,32 @@ DLSM_INLINE void add_pair_force(Particles& p, std::size_t i, std::size_t j, cons
   }
 }
 
+// A continuum bond that handed its pair over to contact detection (model/contacts.hpp): no force.
+DLSM_INLINE bool continuum_released(const ContinuumBonds& b, std::size_t e) {
+  return !b.released.empty() && b.released[e] != 0;
+}
+
+// A broken continuum bond is released when its particles have moved release_distance apart from their
+// bonded relative position (in the bond's co-rotated frame) and are not in compression: its force is then
+// zero already, so handing the pair over to contacts (which start at the contact distance <= the bond
+// length, with no shear force) makes no jump.
+DLSM_INLINE bool releases_now(const ContinuumBonds& b, std::size_t e, const LargeContinuumBond& lb) {
+  const auto& g = b.directions[b.dir[e]];
+  const double len = lb.d.norm();
+  if (len < g.l) return false;
+  return (Vec3(lb.q.conjugate() * lb.d) - g.l * g.n).norm() >= b.release_distance;
+}
+
 // compute_bond_forces in large kinematics: sets p.f to the sum of continuum bond forces (magnitude, broken
-// bonds as there).
+// bonds as there). Bonds released now are counted in b.releases.
 template <ContinuumLaw Law>
 void large_continuum_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                             std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude) {
   if (magnitude) magnitude->resize(p.x0.size());
   std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(omp_get_max_threads()));
   const auto& sl = b.slabs;
-#pragma omp parallel if (b.size() > kParallelMin)
+  std::size_t released = 0;
+#pragma omp parallel if (b.size() > kParallelMin) reduction(+ : released)
   {
     auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t parity = 0; parity < 2; ++parity)
@@ -167,11 +184,17 @@ void large_continuum_forces(Particles& p, ContinuumBonds& b, const std::vector<L
           const auto i = static_cast<std::size_t>(b.i[e]);
           const auto j = static_cast<std::size_t>(b.j[e]);
           assert(b.law[e] < laws.size());
+          if (continuum_released(b, e)) continue;
           const LargeContinuumBond lb = large_kinematics(p, b, e);
           const BondResponse r = laws[b.law[e]].respond(lb.k, b.state[e]);
           if (r.state != b.state[e]) {
             if (b.state[e] == kIntact) mine.push_back(e);
             b.state[e] = r.state;
+          }
+          if (b.state[e] != kIntact && b.release_distance > 0 && releases_now(b, e, lb)) {
+            b.released[e] = 1;
+            ++released;
+            continue;
           }
           const Vec3 f = to_current(lb, r.force);
           add_pair_force(p, i, j, f, magnitude);
@@ -180,16 +203,61 @@ void large_continuum_forces(Particles& p, ContinuumBonds& b, const std::vector<L
   }
   for (auto& v : broken) newly_broken.insert(newly_broken.end(), v.begin(), v.end());
   std::sort(newly_broken.begin(), newly_broken.end());
+  b.releases += released;
 }
 
-// add_joint_forces in large kinematics.
+// A joint bond that handed its pair over to contact detection: no force.
+DLSM_INLINE bool joint_released(const JointBonds& g, std::size_t e) {
+  return !g.released.empty() && g.released[e] != 0;
+}
+
+template <class State>
+struct LargeJointResponse {
+  Vec3 force;          // on i, in the current configuration (faded out near its release)
+  State state;         // the law's new history
+  std::uint8_t event;  // the law's event
+  double fade;         // the factor the law's force and energy are taken with (1 away from release)
+  bool release;        // slid or opened release_distance: to be released now (force zero)
+};
+
+// One joint bond in large kinematics: the law's response in the co-rotated frame, turned into the current
+// one. With contacts (release_distance > 0) the force fades out linearly while the bond's slip (or opening)
+// goes from half the release distance to all of it, where the bond is released: the pairs that face each
+// other after the slip take over through contacts, and the load moves to them over that slip, not in one
+// step.
+template <class Law>
+DLSM_INLINE LargeJointResponse<typename Law::State> large_joint_response(const Particles& p,
+                                                                         const JointGroup<Law>& g,
+                                                                         std::size_t e) {
+  const LargeJointBond lb = large_joint_kinematics(p, g, e);
+  const auto r = g.laws[g.law[e]].respond(lb.k, g.state[e]);
+  LargeJointResponse<typename Law::State> out{lb.q * r.force, r.state, r.event, 1.0, false};
+  const double R = g.release_distance;
+  if (R > 0) {
+    const double opening = lb.k.du.dot(lb.k.n);
+    const double slip = (lb.k.du - opening * lb.k.n).norm();
+    const double x = std::max(slip, opening);
+    if (x >= R) {
+      out.release = true;
+      out.fade = 0.0;
+      out.force = Vec3::Zero();
+    } else if (x > 0.5 * R) {
+      out.fade = (R - x) / (0.5 * R);
+      out.force *= out.fade;
+    }
+  }
+  return out;
+}
+
+// add_joint_forces in large kinematics. Bonds released now are counted in g.releases.
 template <class Law>
 void large_joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& events,
                         std::vector<double>* magnitude) {
   if (g.size() == 0) return;
   std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(omp_get_max_threads()));
   const auto& sl = g.slabs;
-#pragma omp parallel if (g.size() > kParallelMin)
+  std::size_t released = 0;
+#pragma omp parallel if (g.size() > kParallelMin) reduction(+ : released)
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t parity = 0; parity < 2; ++parity)
@@ -198,12 +266,16 @@ void large_joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent
           const auto i = static_cast<std::size_t>(g.i[e]);
           const auto j = static_cast<std::size_t>(g.j[e]);
           assert(g.law[e] < g.laws.size());
-          const LargeJointBond lb = large_joint_kinematics(p, g, e);
-          const auto r = g.laws[g.law[e]].respond(lb.k, g.state[e]);
+          if (joint_released(g, e)) continue;
+          const auto r = large_joint_response(p, g, e);
           if (r.event != kJointNoEvent) mine.push_back({e, r.event});
           g.state[e] = r.state;
-          const Vec3 f = lb.q * r.force;
-          add_pair_force(p, i, j, f, magnitude);
+          if (r.release) {
+            g.released[e] = 1;
+            ++released;
+            continue;
+          }
+          add_pair_force(p, i, j, r.force, magnitude);
         }
       });
   }
@@ -211,6 +283,7 @@ void large_joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent
   for (auto& v : found) events.insert(events.end(), v.begin(), v.end());
   std::sort(events.begin() + static_cast<std::ptrdiff_t>(first), events.end(),
             [](const JointEvent& a, const JointEvent& b) { return a.bond < b.bond; });
+  g.releases += released;
 }
 
 }  // namespace dlsm

@@ -16,7 +16,7 @@ template <ContinuumLaw Law>
 double bond_energy(const Particles& p, const ContinuumBonds& b, const std::vector<Law>& laws) {
   if (p.large_kinematics())
     return deterministic_sum(b.size(), [&](std::size_t e) {
-      return laws[b.law[e]].energy(large_kinematics(p, b, e).k, b.state[e]);
+      return continuum_released(b, e) ? 0.0 : laws[b.law[e]].energy(large_kinematics(p, b, e).k, b.state[e]);
     });
   return deterministic_sum(
       b.size(), [&](std::size_t e) { return laws[b.law[e]].energy(kinematics(p, b, e), b.state[e]); });
@@ -27,7 +27,10 @@ template <class Group>
 double joint_energy(const Particles& p, const Group& g) {
   if (p.large_kinematics())
     return deterministic_sum(g.size(), [&](std::size_t e) {
-      return g.laws[g.law[e]].energy(large_joint_kinematics(p, g, e).k, g.state[e]);
+      if (joint_released(g, e)) return 0.0;
+      const double fade = large_joint_response(p, g, e).fade;
+      return fade == 0.0 ? 0.0
+                         : fade * g.laws[g.law[e]].energy(large_joint_kinematics(p, g, e).k, g.state[e]);
     });
   return deterministic_sum(g.size(), [&](std::size_t e) {
     return g.laws[g.law[e]].energy(joint_kinematics(p, g, e), g.state[e]);
@@ -41,6 +44,7 @@ std::pair<Vec3, Vec3> continuum_bond_force(const Particles& p, const ContinuumBo
                                            const std::vector<Law>& laws, std::size_t e) {
   if (p.large_kinematics()) {
     const LargeContinuumBond lb = large_kinematics(p, b, e);
+    if (continuum_released(b, e)) return {Vec3::Zero(), lb.d};
     return {to_current(lb, laws[b.law[e]].respond(lb.k, b.state[e]).force), lb.d};
   }
   const auto k = kinematics(p, b, e);

@@ -107,6 +107,12 @@ class BartonBandisJoint {
   // Closure at which sigma_n reaches JCS (the end of the hyperbola), m.
   double cap_closure() const { return u_cap_; }
   double stiffness() const { return kn_max_ + p_.ks; }
+  // A contact across this joint (issue 15) of representative area `area`: the initial normal stiffness (a
+  // new contact starts unclosed), ks and the residual friction (the asperities of the walls it meets are not
+  // the ones it was matched with).
+  ContactProperties contact(double area) const {
+    return {p_.kni * area, p_.ks * area, detail::tan_deg(p_.residual_friction_deg)};
+  }
 
   // Compressive normal stress at closure un (Pa; 0 when open), its tangent (Pa/m) and the closure that
   // carries a compressive stress sigma (the inverse).

@@ -18,6 +18,7 @@
 #include "dlsm/core/orientation.hpp"
 #include "dlsm/core/params.hpp"
 #include "dlsm/core/types.hpp"
+#include "dlsm/laws/contact.hpp"
 
 namespace dlsm {
 
@@ -87,6 +88,7 @@ concept JointLaw = requires(const L& law, const JointKinematics& k, const typena
   { law.energy(k, s) } -> std::convertible_to<double>;
   { law.stiffness() } -> std::convertible_to<double>;
   { law.deformation_for(v, v) } -> std::same_as<Vec3>;
+  { law.contact(1.0) } -> std::same_as<ContactProperties>;
 };
 
 // Normal stretch s = du.n (Eq. 9 is s n) and shear deformation u^s = du - (du.n) n (Eq. 10).

@@ -30,6 +30,8 @@ class MohrCoulombJoint {
   const Params& properties() const { return p_; }
   double tan_friction() const { return tan_phi_; }
   double stiffness() const { return p_.kn + p_.ks; }
+  // A contact across this joint (issue 15) of representative area `area`: its stiffness and friction.
+  ContactProperties contact(double area) const { return {p_.kn * area, p_.ks * area, tan_phi_}; }
   Vec3 deformation_for(const Vec3& n, const Vec3& t) const {
     return detail::linear_deformation_for(p_, n, t);
   }

@@ -61,6 +61,8 @@ class URDJoint {
   double tan_friction() const { return tan_phi_; }
   double tan_dilation() const { return tan_psi_; }
   double stiffness() const { return p_.kn + p_.ks; }
+  // A contact across this joint (issue 15) of representative area `area`: its stiffness and friction.
+  ContactProperties contact(double area) const { return {p_.kn * area, p_.ks * area, tan_phi_}; }
   Vec3 deformation_for(const Vec3& n, const Vec3& t) const {
     return detail::linear_deformation_for(p_, n, t);
   }

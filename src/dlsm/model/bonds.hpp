@@ -86,6 +86,11 @@ struct ContinuumBonds {
   std::vector<std::uint16_t> dir;   // index into directions
   std::vector<std::uint8_t> law;    // index into the law table (material pair)
   std::vector<std::uint8_t> state;  // BondState
+  // With contacts (model/contacts.hpp; empty without): 1 once a broken bond has handed its pair over to
+  // contact detection (its particles moved release_distance apart, not in compression); it then has no force.
+  std::vector<std::uint8_t> released;
+  double release_distance = 0;  // m
+  std::size_t releases = 0;     // bonds released so far (a new one makes the contacts rebuild their list)
   std::vector<BondGeometry> directions;
   BondSlabs slabs;
 

@@ -10,6 +10,7 @@
 #include "dlsm/lattice/lattice.hpp"
 #include "dlsm/laws/law_list.hpp"
 #include "dlsm/model/bonds.hpp"
+#include "dlsm/model/contacts.hpp"
 #include "dlsm/model/joint_bonds.hpp"
 #include "dlsm/model/particles.hpp"
 
@@ -55,6 +56,7 @@ struct Model {
 
   std::vector<Joint> joints;
   JointGroups joint_groups;  // the joint bonds, one group per joint law
+  Contacts contacts;         // new contacts (issue 15; off unless the case has a [contact] table)
 
   // Rebuilds the joint laws from Model::joints[k].params (after a stage changes them).
   void update_joint_laws();

@@ -125,7 +125,13 @@ void reset(Model& m, std::uint64_t seed) {
   std::fill(m.bonds.state.begin(), m.bonds.state.end(), std::uint8_t{kIntact});
   for_each_group(m.joint_groups, [](auto& g) {
     std::fill(g.state.begin(), g.state.end(), typename std::decay_t<decltype(g)>::State{});
+    std::fill(g.released.begin(), g.released.end(), std::uint8_t{0});
   });
+  std::fill(m.bonds.released.begin(), m.bonds.released.end(), std::uint8_t{0});
+  m.contacts.list.clear();
+  m.contacts.rebuild_needed = true;
+  m.contacts.builds = 0;
+  m.contacts.build_seconds = 0;
 }
 
 }  // namespace
@@ -192,6 +198,7 @@ void describe(BenchRecord& r, const Model& m, const BenchOptions& o, Kinematics 
               double dt, double build_seconds) {
   r.kernel = std::string(kernel_name());
   r.kinematics = o.kinematics;
+  r.contacts = o.contacts;
   r.n = o.n;
   r.particles = static_cast<long long>(m.particles.size());
   r.continuum_bonds = static_cast<long long>(m.bonds.size());
@@ -245,6 +252,11 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
   const auto t_build = Clock::now();
   int planes = 0;
   Model m = build_block(o, planes);
+  if (o.contacts) {
+    if (kinematics != Kinematics::kLarge)
+      throw InputError("--contacts: new contacts need --kinematics large");
+    enable_contacts(m, ContactParams{});
+  }
   const double build_seconds = seconds_since(t_build);
   const long long rss_build = current_rss_bytes();
   const auto np = static_cast<std::size_t>(m.particles.size());
@@ -262,10 +274,15 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
     for (int rep = 0; rep < o.repeat; ++rep) {
       reset(m, o.seed);
       Solver solver(m, dt, kinematics);
-      solver.step();  // warm-up: first touch, thread pool start
+      solver.step();  // warm-up: first touch, thread pool start (and the first contact list)
+      const auto builds0 = m.contacts.builds;
+      const double build_s0 = m.contacts.build_seconds;
       const auto t0 = Clock::now();
       for (int s = 0; s < o.steps; ++s) solver.step();
       r.seconds = std::min(r.seconds, seconds_since(t0));
+      r.contact_builds = static_cast<long long>(m.contacts.builds - builds0);
+      r.contact_build_seconds = m.contacts.build_seconds - build_s0;
+      r.touching_contacts = static_cast<long long>(solver.quick_metrics().contacts);
       // A broken continuum bond would change the strain moments; the reset does not restore them.
       DLSM_CHECK(solver.broken_count() == 0, "bench: a continuum bond broke (the velocities are too large)");
       r.kinetic_energy = solver.quick_metrics().kinetic_energy;
@@ -298,6 +315,10 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
                  {"steps", r.steps},
                  {"threads", r.threads},
                  {"repeat", r.repeat},
+                 {"contacts", r.contacts},
+                 {"contact_builds", r.contact_builds},
+                 {"contact_build_seconds", r.contact_build_seconds},
+                 {"touching_contacts", r.touching_contacts},
                  {"dt", r.dt},
                  {"build_seconds", r.build_seconds},
                  {"seconds", r.seconds},
@@ -341,6 +362,10 @@ std::string format_report(const std::vector<BenchRecord>& records) {
                     double(r.peak_rss_bytes) / 1048576.0, r.peak_bytes_per_particle);
   s += fmt::format("kinetic energy after the steps: {:.17g}, state digest {:016x}\n", f.kinetic_energy,
                    f.state_digest);
+  if (f.contacts)
+    for (const auto& r : records)
+      s += fmt::format("contacts ({} threads): {} list builds in the timed steps ({:.4f} s), {} touching\n",
+                       r.threads, r.contact_builds, r.contact_build_seconds, r.touching_contacts);
   if (f.bytes_per_particle_step > 0) {
     s += fmt::format("data layout: {:.1f} B per particle-step moved to and from memory; at that rate",
                      f.bytes_per_particle_step);

@@ -4,6 +4,7 @@
 
 #include "dlsm/io/dfn_case.hpp"
 #include "dlsm/lattice/lattice.hpp"
+#include "dlsm/laws/contact.hpp"
 #include "dlsm/laws/law_list.hpp"
 #include "dlsm/model/model.hpp"
 #include "dlsm/solver/conditions.hpp"
@@ -46,6 +47,11 @@ std::string case_file_reference() {
   s += fmt::format("`{}`: {}\n\n", SolverParams::kinematics_choice().key,
                    SolverParams::kinematics_choice().doc);
   s += markdown_table(SolverParams::kinematics_choice()) + "\n";
+  s += "### `[contact]`: new contacts (needs `solver.kinematics = \"large\"`)\n\n"
+       "With this table, particles not joined by an active bond push each other apart when closer than the "
+       "contact distance (linear normal spring, compression only) and resist sliding by Coulomb friction "
+       "(incremental shear spring). Pairs across a joint take the joint's stiffness and friction.\n\n" +
+       markdown_table(ContactParams::params()) + "\n";
   s += "### `damping = { ... }` of a stage\n\n" + markdown_table(Damping::params()) + "\n";
   s += "A stage can change any material or joint parameter above (`[stages.materials.NAME]`, "
        "`[stages.joints.NAME]`), with the same checks.\n\n";

@@ -10,6 +10,7 @@
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/interrupt.hpp"
 #include "dlsm/joints/dfn_io.hpp"
+#include "dlsm/kernels/contact_forces.hpp"
 #include "dlsm/run/diagnostics.hpp"
 
 namespace dlsm {
@@ -52,10 +53,12 @@ Outputs::Outputs(const fs::path& dir, const io::CaseSpec& c, const Model& m, std
       case_(c),
       monitors_(std::move(monitors)),
       pvd_(dir / "particles.pvd"),
-      bonds_pvd_(dir / "bonds.pvd") {
+      bonds_pvd_(dir / "bonds.pvd"),
+      contacts_pvd_(dir / "contacts.pvd") {
   std::string header =
       "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
       "sliding_joint";
+  if (m.contacts.enabled) header += ",contacts,sliding_contacts,max_overlap";
   for (const auto& mon : monitors_)
     for (const char* f : {"ux", "uy", "uz", "vx", "vy", "vz", "fx", "fy", "fz"})
       header += "," + mon.name + "." + f;
@@ -67,6 +70,14 @@ Outputs::Outputs(const fs::path& dir, const io::CaseSpec& c, const Model& m, std
   if (resume && !resume->particle_frames.empty()) {
     for (const auto& e : resume->particle_frames) pvd_.add(e.time, e.file);
     for (const auto& e : resume->bond_frames) bonds_pvd_.add(e.time, e.file);
+    // Contact frames are written with every particle frame, under the same number.
+    if (m.contacts.enabled)
+      for (const auto& e : resume->particle_frames) {
+        std::string file = e.file;
+        if (const auto at = file.find("particles_"); at != std::string::npos)
+          file.replace(at, 10, "contacts_");
+        contacts_pvd_.add(e.time, file);
+      }
     frame_ = static_cast<int>(resume->particle_frames.size());
   }
 }
@@ -128,6 +139,8 @@ void Outputs::history_row(const Solver& s, const std::string& stage, const Metri
   history_ << fmt::format("{},{:.10g},{},{:.10g},{:.10g},{:.6g},{},{},{}", s.steps(), s.time(), stage,
                           mt.kinetic_energy, mt.strain_energy, mt.unbalanced_ratio, mt.broken_bonds,
                           mt.broken_joint_bonds, mt.sliding_joint_bonds);
+  if (s.model().contacts.enabled)
+    history_ << fmt::format(",{},{},{:.6g}", mt.contacts, mt.sliding_contacts, mt.max_overlap);
   for (const auto& mon : monitors_) {
     const auto [u, v] = monitor_values(p, mon);
     const Vec3 f = monitor_force(p, mon);
@@ -182,6 +195,34 @@ void Outputs::snapshot(Solver& s) {
        io::int32_array("body", body), io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
   pvd_.add(s.time(), "vtk/" + name);
   if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame_ - 1);
+  if (m.contacts.enabled) write_contacts(s, pos, frame_ - 1);
+}
+
+void Outputs::write_contacts(Solver& s, const std::vector<Vec3>& pos, int frame) {
+  const auto& m = s.model();
+  const auto& c = m.contacts;
+  std::vector<std::array<std::int32_t, 2>> lines;
+  std::vector<double> normal, shear;
+  std::vector<std::uint8_t> sliding;
+  for (std::size_t k = 0; k < c.list.size(); ++k) {
+    if (!c.list.state[k].touching()) continue;
+    const auto i = static_cast<std::size_t>(c.list.i[k]);
+    const auto j = static_cast<std::size_t>(c.list.j[k]);
+    const Vec3 d = pos[j] - pos[i];
+    const Vec3 n = d.norm() > 0 ? Vec3(d.normalized()) : Vec3(Vec3::UnitX());
+    const Vec3 f = contact_force(m.particles, c, k);  // on i: -fn n + shear
+    lines.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
+    normal.push_back(-f.dot(n));  // compression positive: a contact only pushes
+    shear.push_back((f - f.dot(n) * n).norm());
+    sliding.push_back(c.list.state[k].sliding() ? 1 : 0);
+  }
+  const std::string name = fmt::format("contacts_{:06d}.vtu", frame);
+  io::write_lines_vtu(
+      dir_ / "vtk" / name, pos, lines, {},
+      {io::scalar_array("normal_force", std::move(normal)), io::scalar_array("shear_force", std::move(shear)),
+       io::uint8_array("sliding", std::move(sliding))},
+      {});
+  contacts_pvd_.add(s.time(), "vtk/" + name);
 }
 
 void Outputs::write_bonds(Solver& s, const std::vector<Vec3>& pos, int frame) {

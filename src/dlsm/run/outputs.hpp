@@ -43,6 +43,7 @@ class Outputs {
   static std::vector<io::SeriesEntry> series(const io::PvdSeries& s);
   void write_joints(const Model& m);
   void write_bonds(Solver& s, const std::vector<Vec3>& pos, int frame);
+  void write_contacts(Solver& s, const std::vector<Vec3>& pos, int frame);
 
   std::filesystem::path dir_;
   const io::CaseSpec& case_;
@@ -50,6 +51,7 @@ class Outputs {
   std::ofstream history_, broken_;
   io::PvdSeries pvd_;
   io::PvdSeries bonds_pvd_;
+  io::PvdSeries contacts_pvd_;
   int frame_ = 0;
   long long last_row_step_ = -1;  // step of the last history row
 };

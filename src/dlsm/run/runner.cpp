@@ -39,6 +39,7 @@ std::string to_string(RunStatus s) {
 
 Model build_case_model(const CaseSpec& c) {
   Model m = build_model(c.lattice, c.materials, c.bodies, c.joints);
+  if (c.contact) enable_contacts(m, *c.contact);
   log::info(
       "model: {} particles, {} continuum bonds in {} slabs ({:.1f} % in lane blocks), {} joint bonds, {} "
       "bodies, {} joints",
@@ -64,7 +65,7 @@ io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<s
     if (n) n->visit([&](auto&& v) { os << v; });
     return os.str();
   };
-  for (const char* key : {"lattice", "materials", "bodies", "joints", "seed", "solver"})
+  for (const char* key : {"lattice", "materials", "bodies", "joints", "seed", "solver", "contact"})
     if (text(original.get(key)) != text(input.get(key)))
       throw InputError(
           fmt::format("--set changes '{}', which defines the model saved in checkpoint '{}'; a resumed run "
@@ -149,6 +150,7 @@ class Run {
   std::string instability_hint() const;
   void halt(RunStatus status, std::string message);
   nlohmann::json summary() const;
+  nlohmann::json contacts_json() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
 
   const CaseSpec& c_;
@@ -427,6 +429,26 @@ void Run::end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd
        {"unbalanced_ratio", last_.unbalanced_ratio}});
 }
 
+// The contacts' part of summary.json (null without [contact]).
+nlohmann::json Run::contacts_json() const {
+  const auto& c = model_.contacts;
+  if (!c.enabled) return nullptr;
+  std::size_t released = 0;
+  for (auto r : model_.bonds.released) released += r;
+  std::size_t released_joint = 0;
+  for_each_group(model_.joint_groups, [&](const auto& g) {
+    for (auto r : g.released) released_joint += r;
+  });
+  return {{"touching", last_.contacts},
+          {"sliding", last_.sliding_contacts},
+          {"max_interpenetration", c.max_overlap},
+          {"max_interpenetration_per_d", c.max_overlap / model_.lattice.d},
+          {"released_continuum_bonds", released},
+          {"released_joint_bonds", released_joint},
+          {"list_builds", c.builds},
+          {"list_build_seconds", c.build_seconds}};
+}
+
 nlohmann::json Run::summary() const {
   nlohmann::json mons = nlohmann::json::object();
   for (const auto& mon : out_->monitors()) {
@@ -465,6 +487,7 @@ nlohmann::json Run::summary() const {
             {"sliding_joint_bonds", last_.sliding_joint_bonds},
             {"joint_bonds", model_.joint_bond_count()},
             {"max_displacement", last_.max_displacement}}},
+          {"contacts", contacts_json()},
           {"state_digest", fmt::format("{:016x}", io::state_digest(model_))},
           {"kernel", std::string(kernel_name())}};
 }

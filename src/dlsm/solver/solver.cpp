@@ -3,7 +3,9 @@
 #include <cmath>
 #include <numbers>
 
+#include "dlsm/core/error.hpp"
 #include "dlsm/core/parallel.hpp"
+#include "dlsm/kernels/contact_forces.hpp"
 #include "dlsm/kernels/continuum_forces.hpp"
 #include "dlsm/kernels/dispatch.hpp"
 #include "dlsm/kernels/joint_forces.hpp"
@@ -32,6 +34,25 @@ double stable_time_step(const Model& m, double safety) {
       ksum[static_cast<std::size_t>(g.j[e])] += k;
     }
   });
+  if (m.contacts.enabled) {
+    // A particle can touch at most as many particles as it lost bonds (the lattice's coordination is at
+    // least the 12 equal spheres that can touch one): each free bond slot may hold a contact.
+    std::vector<std::uint32_t> bonds_of(ksum.size(), 0);
+    for (std::size_t e = 0; e < b.size(); ++e) {
+      ++bonds_of[static_cast<std::size_t>(b.i[e])];
+      ++bonds_of[static_cast<std::size_t>(b.j[e])];
+    }
+    for_each_group(m.joint_groups, [&](const auto& g) {
+      for (std::size_t e = 0; e < g.size(); ++e) {
+        ++bonds_of[static_cast<std::size_t>(g.i[e])];
+        ++bonds_of[static_cast<std::size_t>(g.j[e])];
+      }
+    });
+    const std::uint32_t full = std::max<std::uint32_t>(
+        12, bonds_of.empty() ? 0 : *std::max_element(bonds_of.begin(), bonds_of.end()));
+    const double kc = m.contacts.max_stiffness();
+    for (std::size_t i = 0; i < ksum.size(); ++i) ksum[i] += double(full - std::min(full, bonds_of[i])) * kc;
+  }
   double dt = kInf;
   for (std::size_t i = 0; i < ksum.size(); ++i)
     if (ksum[i] > 0) dt = std::min(dt, std::sqrt(2.0 * p.mass[i] / ksum[i]));
@@ -40,6 +61,8 @@ double stable_time_step(const Model& m, double safety) {
 
 Solver::Solver(Model& model, double dt, Kinematics kinematics)
     : model_(model), dt_(dt), kinematics_(kinematics) {
+  if (model_.contacts.enabled && kinematics != Kinematics::kLarge)
+    throw InputError("[contact]: new contacts need solver.kinematics = \"large\"");
   set_large_kinematics(model_.particles, kinematics == Kinematics::kLarge, model_.joint_bond_count() > 0);
 }
 
@@ -70,7 +93,8 @@ void Solver::step(bool measure) {
   };
   // When the continuum bonds give every force (no joint bonds, no loads) and no ratio is measured, the
   // integration runs inside the bond sweep, on each slab once its forces are final (bitwise the same).
-  const bool fused = !measure && cond_.loads.empty() && model_.joint_bond_count() == 0;
+  const bool fused =
+      !measure && cond_.loads.empty() && model_.joint_bond_count() == 0 && !model_.contacts.enabled;
   if (fused) prescribe_velocities();
   newly_broken_.clear();
   with_continuum_laws(model_, [&](const auto& laws) {
@@ -93,6 +117,7 @@ void Solver::step(bool measure) {
   });
   clock_.broken_continuum += newly_broken_.size();
   clock_.broken_joint += joint_broken;
+  if (model_.contacts.enabled) add_contacts(magnitude);
 
   if (!fused) {
     // External loads at time t.
@@ -123,6 +148,19 @@ void Solver::step(bool measure) {
   ++clock_.steps;
 }
 
+void Solver::add_contacts(std::vector<double>* magnitude) {
+  auto& c = model_.contacts;
+  // A bond released since the last build hands its pair over: the list must be built again to hold it.
+  std::size_t releases = model_.bonds.releases;
+  for_each_group(model_.joint_groups, [&](const auto& g) { releases += g.releases; });
+  if (releases != releases_at_build_) c.rebuild_needed = true;
+  if (contacts_need_rebuild(model_)) {
+    rebuild_contacts(model_);
+    releases_at_build_ = releases;
+  }
+  add_contact_forces(model_.particles, c, dt_, magnitude);
+}
+
 std::vector<Sym3> Solver::particle_stress() {
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
@@ -142,6 +180,7 @@ Metrics Solver::metrics() {
     m.strain_energy += joint_energy(p, g);
     for (const auto& st : g.state) m.sliding_joint_bonds += st.sliding() ? 1 : 0;
   });
+  if (model_.contacts.enabled) m.strain_energy += contact_energy(p, model_.contacts);
   m.finite = m.finite && std::isfinite(m.strain_energy);
   return m;
 }
@@ -157,6 +196,12 @@ Metrics Solver::quick_metrics() const {
   m.max_velocity = std::sqrt(parallel_max(n, [&](std::size_t i) { return p.v[i].squaredNorm(); }));
   m.broken_bonds = static_cast<std::size_t>(clock_.broken_continuum);
   m.broken_joint_bonds = static_cast<std::size_t>(clock_.broken_joint);
+  if (model_.contacts.enabled) {
+    const ContactCounts c = count_contacts(p, model_.contacts);
+    m.contacts = c.touching;
+    m.sliding_contacts = c.sliding;
+    m.max_overlap = c.max_overlap;
+  }
   // max() ignores NaN, so test the displacement sum as well.
   const double usum = deterministic_sum(n, [&](std::size_t i) { return p.u[i].squaredNorm(); });
   m.finite = std::isfinite(m.kinetic_energy) && std::isfinite(usum);

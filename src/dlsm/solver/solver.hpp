@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dlsm/kernels/contact_forces.hpp"
 #include "dlsm/kernels/joint_forces.hpp"
 #include "dlsm/model/model.hpp"
 #include "dlsm/solver/conditions.hpp"
@@ -33,6 +34,9 @@ struct Metrics {
   std::size_t broken_bonds = 0;        // continuum bonds broken so far
   std::size_t broken_joint_bonds = 0;  // joint bonds that lost sigma_t and c
   std::size_t sliding_joint_bonds = 0;
+  std::size_t contacts = 0;          // touching contacts (issue 15; 0 without [contact])
+  std::size_t sliding_contacts = 0;  // of them, at the Coulomb limit
+  double max_overlap = 0;            // largest overlap of a touching contact now, m
   bool finite = true;
 };
 
@@ -98,6 +102,9 @@ class Solver {
   std::vector<JointEvent> joint_events_;
   std::vector<BrokenBond> last_broken_;
   std::vector<double> magnitude_;
+  // Contacts: detection when needed, then their forces.
+  void add_contacts(std::vector<double>* magnitude);
+  std::size_t releases_at_build_ = 0;
 };
 
 }  // namespace dlsm

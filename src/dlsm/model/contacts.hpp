@@ -1,0 +1,79 @@
+// New contacts (issue 15): pairs of particles not joined by an active bond that come closer than the contact
+// distance. Storage and detection; the forces are in kernels/contact_forces.hpp, the law in laws/contact.hpp.
+//
+// Detection is a Verlet list over current positions: every pair closer than distance + skin that no active
+// bond joins (a continuum bond not released, intact or broken; a joint bond not released), found through a
+// hashed cell grid (cells of distance + skin, O(N) per build, never all pairs), sorted by (i, j). It is
+// rebuilt when a particle has moved more than half the skin since the last build, or a bond was released.
+// A contact's history (its shear force) lives with its pair and is carried over a rebuild. Which pairs the
+// list holds beyond those in contact does not change any result: only touching pairs add force, in (i, j)
+// order, so a run is bitwise the same whenever the list is rebuilt, on any thread count, resumed or not.
+//
+// Properties: a pair whose particles both face the same joint (they ended a bond of that joint) takes that
+// joint's kn, ks (per unit area, times the particle's face area, the lattice's volume per particle to the
+// power 2/3: the tributary area a bond's A^D also represents) and friction; any other pair the [contact]
+// values (by default the rock's normal spring and half of it in shear).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "dlsm/core/types.hpp"
+#include "dlsm/laws/contact.hpp"
+
+namespace dlsm {
+
+struct Model;
+
+struct ContactList {
+  std::vector<Index> i, j;              // i < j, sorted by (i, j)
+  std::vector<std::uint16_t> property;  // index into Contacts::properties
+  std::vector<ContactState> state;
+  std::size_t size() const { return i.size(); }
+  void clear() {
+    i.clear();
+    j.clear();
+    property.clear();
+    state.clear();
+  }
+};
+
+struct Contacts {
+  bool enabled = false;
+  double distance = 0;  // m
+  double skin = 0;      // m
+  // [0, n_materials^2): the [contact] values for a pair of materials (a * n + b); then one per joint.
+  std::vector<ContactProperties> properties;
+  std::size_t n_materials = 0;
+  std::vector<std::uint16_t> material;  // per particle
+  std::vector<std::uint16_t> joint;     // per particle: the joint it faces + 1, 0 for none
+  ContactList list;
+  std::vector<Vec3> x_build;  // positions at the last build
+  bool rebuild_needed = true;
+  std::uint64_t builds = 0;
+  double build_seconds = 0;  // wall time spent building, for the bench and the summary
+  double max_overlap = 0;    // the largest overlap seen so far, m (kept by checkpoints)
+  // The bonds by their lower particle (CSR): the partner and which bond (kind 0 continuum, k + 1 joint
+  // group k; index in it), to leave out pairs an active bond joins.
+  std::vector<std::size_t> bond_begin;
+  std::vector<Index> bond_partner;
+  std::vector<std::uint8_t> bond_kind;
+  std::vector<std::size_t> bond_index;
+
+  // The largest kn + ks of any contact, for the time step.
+  double max_stiffness() const;
+};
+
+// Turns contact detection on for a model (from the case's [contact] values): sizes the bonds' released
+// flags and sets their release distance, the properties, the bond adjacency. The solver refuses contacts
+// in small kinematics.
+void enable_contacts(Model& m, const ContactParams& params);
+
+// True when the Verlet list must be rebuilt before the next force evaluation.
+bool contacts_need_rebuild(const Model& m);
+
+// Rebuilds the Verlet list from the current positions, keeping the history of pairs that stay listed.
+void rebuild_contacts(Model& m);
+
+}  // namespace dlsm
