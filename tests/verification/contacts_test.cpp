@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <set>
 
 #include "dlsm/io/checkpoint.hpp"
@@ -220,6 +221,181 @@ TEST(Contacts, DroppedBlockLandsAtTheFreeFallTimeAndComesToRestWithoutInterpenet
   const double dz = mean_displacement(d.m, d.block).z();
   EXPECT_NEAR(dz, -h, 0.05);
   EXPECT_GE(mt.contacts, 16u);  // every bottom particle of the block (4 x 4) rests on the base
+}
+
+// Whether any touching contact joins a particle of body a to one of body b.
+bool touching_between(const Model& m, int a, int b) {
+  const auto& l = m.contacts.list;
+  const auto& body = m.particles.body;
+  for (std::size_t k = 0; k < l.size(); ++k) {
+    if (!l.state[k].touching()) continue;
+    const int bi = body[static_cast<std::size_t>(l.i[k])], bj = body[static_cast<std::size_t>(l.j[k])];
+    if ((bi == a && bj == b) || (bi == b && bj == a)) return true;
+  }
+  return false;
+}
+
+// Whether a joint bond still pushes or pulls (not released, force not zero).
+bool joint_bonds_act(const Model& m) {
+  bool any = false;
+  for_each_group(m.joint_groups, [&](const auto& g) {
+    for (std::size_t e = 0; e < g.size() && !any; ++e)
+      any = !g.released[e] && joint_bond_force(m.particles, g, e) != Vec3::Zero();
+  });
+  return any;
+}
+
+struct BodyState {
+  Vec3 x, v;
+};
+BodyState centre_of_mass(const Model& m, const std::vector<Index>& set) {
+  BodyState s{Vec3::Zero(), Vec3::Zero()};
+  double mass = 0;
+  for (Index i : set) {
+    const auto k = static_cast<std::size_t>(i);
+    s.x += m.particles.mass[k] * (m.particles.x0[k] + m.particles.u[k]);
+    s.v += m.particles.mass[k] * m.particles.v[k];
+    mass += m.particles.mass[k];
+  }
+  return {s.x / mass, s.v / mass};
+}
+
+// A block sliding (frictionless) on a fixed table, joined to it by a horizontal joint, runs off the table's
+// edge and falls 2 m to a fixed floor. Its joint bonds are released as it slides, the table's particles
+// beyond its first footprint carry it through contacts, and from the moment nothing of the table touches it,
+// its centre of mass flies as a projectile: the landing point against projectile motion from the velocity
+// with which it left the edge, within the 2 % of the drop distance.
+TEST(Contacts, BlockSlidingOffATableLandsWhereProjectileMotionPutsIt) {
+  LatticeSpec lat;
+  lat.d = 0.5;
+  const Vec3 lo(0, 0, 0), hi(12, 3, 4);
+  Joint top;
+  top.name = "table_top";
+  top.params = MohrCoulombJoint::Params{1e9, 1e9, 0, 0, 0};  // frictionless, no strength
+  top.surfaces = joints::joint_set("table_top", 0.0, 0.0, Vec3(1, 1, 3), 100.0, lo, hi);
+  Model m = build_model(lat, {testing::rock_material()},
+                        {box("floor", Vec3(0, 0, 0), Vec3(12, 3, 1)), box("table", Vec3(0, 0, 1), Vec3(3, 3, 3)),
+                         box("block", Vec3(0.5, 0.5, 3), Vec3(2, 2, 4))},
+                        {top});
+  ASSERT_GT(m.joint_bond_count(), 0u);
+  ContactParams cp;
+  cp.friction_deg = 0;  // frictionless everywhere: the table's far part meets the block through contacts
+  enable_contacts(m, cp);
+  const auto floor = particles_of(m, 0), table = particles_of(m, 1), block = particles_of(m, 2);
+  Solver solver(m, stable_time_step(m, 0.5), Kinematics::kLarge);
+  Conditions c;
+  c.gravity = Vec3(0, 0, -9.81);
+  VelocityConstraint fix;
+  fix.particles = floor;
+  fix.particles.insert(fix.particles.end(), table.begin(), table.end());
+  fix.mask = kFixX | kFixY | kFixZ;
+  c.constraints.push_back(fix);
+  solver.set_conditions(c);
+  const double v0 = 3.0;
+  for (Index i : block) m.particles.v[static_cast<std::size_t>(i)] = Vec3(v0, 0, 0);
+  std::optional<BodyState> off;
+  double t_off = 0;
+  std::optional<BodyState> landed;
+  double t_land = 0;
+  bool released_all = false;
+  while (solver.time() < 3.0 && !landed) {
+    solver.step();
+    const bool on_table = touching_between(m, 1, 2) || joint_bonds_act(m);
+    if (!on_table && !off) {
+      off = centre_of_mass(m, block);
+      t_off = solver.time();
+      released_all = !joint_bonds_act(m);
+    }
+    if (on_table) off.reset();  // it may hop over the bumps of the lattice: the last time it leaves counts
+    if (off && touching_between(m, 0, 2)) {
+      landed = centre_of_mass(m, block);
+      t_land = solver.time();
+    }
+  }
+  ASSERT_TRUE(off.has_value());
+  ASSERT_TRUE(landed.has_value());
+  EXPECT_TRUE(released_all);
+  const double drop = 2.0;  // block's lowest centres 3.25 m, floor's top 0.75 m, contact distance 0.5 m
+  const double t = t_land - t_off;
+  const Vec3 predicted = off->x + off->v * t + 0.5 * t * t * Vec3(0, 0, -9.81);
+  const double error = (landed->x - predicted).norm();
+  std::printf("table drop: left the table at t = %.4f s, x = %.4f m, v = (%.4f, %.4f, %.4f) m/s (started at %.1f); "
+              "landed at t = %.4f s, x = %.4f m; projectile %.4f m; error %.3e m = %.3e of the drop\n",
+              t_off, off->x.x(), off->v.x(), off->v.y(), off->v.z(), v0, t_land, landed->x.x(), predicted.x(),
+              error, error / drop);
+  EXPECT_GT(off->x.x(), 3.0);        // its centre past the edge when it left
+  EXPECT_GT(off->v.x(), 0.5 * v0);   // it slid there, not stopped by the lattice's bumps
+  EXPECT_LT(error, 0.02 * drop);     // the bound (free flight is exact to rounding in this scheme)
+}
+
+// Hand-over by opening: a block on a horizontal joint (no strength) is lifted by its top layer until the
+// joint bonds open past the release distance and hand their pairs over to contacts, then pushed back down
+// past its first position. While open, nothing pulls (no jump at the release: the bonds carried no force);
+// closed again, the contacts push with the joint's stiffness: kn^J times the joint's area times the closure.
+TEST(Contacts, JointBondsOpenedPastTheReleaseDistanceHandTheirPairsToContactsWithTheJointsStiffness) {
+  LatticeSpec lat;
+  lat.d = 0.5;
+  const double knj = 1e9;
+  Joint jt;
+  jt.name = "j";
+  jt.params = MohrCoulombJoint::Params{knj, knj, 0, 0, 30};
+  jt.surfaces = joints::joint_set("j", 0.0, 0.0, Vec3(1, 1, 1), 100.0, Vec3(0, 0, 0), Vec3(2, 2, 2));
+  Model m = build_model(lat, {testing::rock_material()},
+                        {box("below", Vec3(0, 0, 0), Vec3(2, 2, 1)), box("above", Vec3(0, 0, 1), Vec3(2, 2, 2))},
+                        {jt});
+  enable_contacts(m, ContactParams{});
+  const auto below = particles_of(m, 0), above = particles_of(m, 1);
+  std::vector<Index> top, bottom_of_above, top_of_below;
+  for (Index i : above) (m.particles.x0[static_cast<std::size_t>(i)].z() > 1.7 ? top : bottom_of_above).push_back(i);
+  for (Index i : below)
+    if (m.particles.x0[static_cast<std::size_t>(i)].z() > 0.7) top_of_below.push_back(i);
+  Solver solver(m, stable_time_step(m, 0.5), Kinematics::kLarge);
+  auto conditions = [&](double vz) {
+    Conditions c;
+    c.damping.local = 0.7;
+    VelocityConstraint fix{below, kFixX | kFixY | kFixZ, Vec3::Zero(), {}};
+    VelocityConstraint pull{top, kFixX | kFixY | kFixZ, Vec3(0, 0, vz), {}};
+    c.constraints = {fix, pull};
+    return c;
+  };
+  // The force on the upper block from the lower one (its internal forces cancel) and the gap between the
+  // two layers that face each other (0 where they started).
+  auto push = [&] {
+    double f = 0;
+    for (Index i : above) f += m.particles.f[static_cast<std::size_t>(i)].z();
+    return f;
+  };
+  auto gap = [&] { return mean_displacement(m, bottom_of_above).z() - mean_displacement(m, top_of_below).z(); };
+  const double d = lat.d, v = 0.5;
+  solver.set_conditions(conditions(v));
+  double pull_max = 0;
+  while (gap() < 0.75 * d) {
+    solver.step();
+    pull_max = std::max(pull_max, std::abs(push()));
+  }
+  std::size_t released = 0;
+  for_each_group(m.joint_groups, [&](const auto& g) {
+    for (auto r : g.released) released += r;
+  });
+  EXPECT_EQ(released, m.joint_bond_count());  // every joint bond opened past 0.5 d and was released
+  // Open, the joint carries nothing (no strength): only rounding of the block's own internal forces.
+  EXPECT_LT(pull_max, 1e-6 * knj * 4.0 * d);
+  // Back down to a closure of 0.02 d, then held there while the damping settles the block.
+  solver.set_conditions(conditions(-v));
+  while (gap() > -0.02 * d) solver.step();
+  Conditions hold = conditions(0.0);
+  solver.set_conditions(hold);
+  for (int s = 0; s < 4000; ++s) solver.step();
+  const double closure = -gap();
+  const double expected = knj * 4.0 * closure;  // kn^J x the joint's 2 m x 2 m x the closure
+  const double got = push();  // upwards on the upper block
+  std::printf("hand-over by opening: %zu joint bonds released, largest pull while open %.3e N; closed by "
+              "%.4e m: contacts push %.6e N, kn^J A closure = %.6e N (%.3f %%), %zu contacts\n",
+              released, pull_max, closure, got, expected, 100 * (got / expected - 1),
+              solver.quick_metrics().contacts);
+  // Each of the 16 facing pairs takes kn^J times its particle's face area d^2 (the joint's area per pair):
+  // the same total stiffness; the margin is the damped residual oscillation after 4000 steps.
+  EXPECT_NEAR(got / expected, 1.0, 0.01);
 }
 
 TEST(Contacts, ResultsDoNotDependOnTheThreadCount) {
