@@ -223,13 +223,19 @@ TEST(Contacts, DroppedBlockLandsAtTheFreeFallTimeAndComesToRestWithoutInterpenet
   EXPECT_GE(mt.contacts, 16u);  // every bottom particle of the block (4 x 4) rests on the base
 }
 
-// Whether any touching contact joins a particle of body a to one of body b.
+// Whether any touching contact (sphere or facing) joins a particle of body a to one of body b.
 bool touching_between(const Model& m, int a, int b) {
   const auto& l = m.contacts.list;
   const auto& body = m.particles.body;
   for (std::size_t k = 0; k < l.size(); ++k) {
     if (!l.state[k].touching()) continue;
     const int bi = body[static_cast<std::size_t>(l.i[k])], bj = body[static_cast<std::size_t>(l.j[k])];
+    if ((bi == a && bj == b) || (bi == b && bj == a)) return true;
+  }
+  const auto& f = m.contacts.facing;  // contacts across a joint: a particle and its partner
+  for (std::size_t i = 0; i < f.state.size(); ++i) {
+    if (!f.state[i].touching()) continue;
+    const int bi = body[i], bj = body[static_cast<std::size_t>(f.partner[i])];
     if ((bi == a && bj == b) || (bi == b && bj == a)) return true;
   }
   return false;
@@ -273,10 +279,11 @@ TEST(Contacts, BlockSlidingOffATableLandsWhereProjectileMotionPutsIt) {
   top.name = "table_top";
   top.params = MohrCoulombJoint::Params{1e9, 1e9, 0, 0, 0};  // frictionless, no strength
   top.surfaces = joints::joint_set("table_top", 0.0, 0.0, Vec3(1, 1, 3), 100.0, lo, hi);
-  Model m = build_model(lat, {testing::rock_material()},
-                        {box("floor", Vec3(0, 0, 0), Vec3(12, 3, 1)), box("table", Vec3(0, 0, 1), Vec3(3, 3, 3)),
-                         box("block", Vec3(0.5, 0.5, 3), Vec3(2, 2, 4))},
-                        {top});
+  Model m =
+      build_model(lat, {testing::rock_material()},
+                  {box("floor", Vec3(0, 0, 0), Vec3(12, 3, 1)), box("table", Vec3(0, 0, 1), Vec3(3, 3, 3)),
+                   box("block", Vec3(0.5, 0.5, 3), Vec3(2, 2, 4))},
+                  {top});
   ASSERT_GT(m.joint_bond_count(), 0u);
   ContactParams cp;
   cp.friction_deg = 0;  // frictionless everywhere: the table's far part meets the block through contacts
@@ -298,8 +305,14 @@ TEST(Contacts, BlockSlidingOffATableLandsWhereProjectileMotionPutsIt) {
   std::optional<BodyState> landed;
   double t_land = 0;
   bool released_all = false;
+  double worst_vz = 0, worst_vx = 0;
   while (solver.time() < 3.0 && !landed) {
     solver.step();
+    const auto cm = centre_of_mass(m, block);
+    if (cm.x.x() < 2.4) {  // sliding on the table, its leading particles short of the edge's
+      worst_vz = std::max(worst_vz, std::abs(cm.v.z()));
+      worst_vx = std::max(worst_vx, std::abs(cm.v.x() - v0));
+    }
     const bool on_table = touching_between(m, 1, 2) || joint_bonds_act(m);
     if (!on_table && !off) {
       off = centre_of_mass(m, block);
@@ -319,13 +332,22 @@ TEST(Contacts, BlockSlidingOffATableLandsWhereProjectileMotionPutsIt) {
   const double t = t_land - t_off;
   const Vec3 predicted = off->x + off->v * t + 0.5 * t * t * Vec3(0, 0, -9.81);
   const double error = (landed->x - predicted).norm();
-  std::printf("table drop: left the table at t = %.4f s, x = %.4f m, v = (%.4f, %.4f, %.4f) m/s (started at %.1f); "
-              "landed at t = %.4f s, x = %.4f m; projectile %.4f m; error %.3e m = %.3e of the drop\n",
-              t_off, off->x.x(), off->v.x(), off->v.y(), off->v.z(), v0, t_land, landed->x.x(), predicted.x(),
-              error, error / drop);
-  EXPECT_GT(off->x.x(), 3.0);        // its centre past the edge when it left
-  EXPECT_GT(off->v.x(), 0.5 * v0);   // it slid there, not stopped by the lattice's bumps
-  EXPECT_LT(error, 0.02 * drop);     // the bound (free flight is exact to rounding in this scheme)
+  std::printf(
+      "table drop: left the table at t = %.4f s, x = %.4f m, v = (%.4f, %.4f, %.4f) m/s (started at %.1f); "
+      "landed at t = %.4f s, x = %.4f m; projectile %.4f m; error %.3e m = %.3e of the drop\n",
+      t_off, off->x.x(), off->v.x(), off->v.y(), off->v.z(), v0, t_land, landed->x.x(), predicted.x(), error,
+      error / drop);
+  // Sliding on the table, through the release of its joint bonds (at a slip of 0.5 d = 0.25 m) and on
+  // over table particles it was never bonded to: no bump, no jump in the support. The vertical velocity is
+  // the block's settling on the joint's springs (its weight applied at t = 0: amplitude W / k omega), the
+  // horizontal one constant (frictionless).
+  std::printf("table drop: while sliding on the table |v_z| <= %.4f m/s, |v_x - v0| <= %.2e m/s\n", worst_vz,
+              worst_vx);
+  EXPECT_LT(worst_vz, 0.02);
+  EXPECT_LT(worst_vx, 1e-3 * v0);
+  EXPECT_GT(off->x.x(), 3.0);       // its centre past the edge when it left
+  EXPECT_GT(off->v.x(), 0.5 * v0);  // it slid there, not stopped by the lattice's bumps
+  EXPECT_LT(error, 0.02 * drop);    // the bound (free flight is exact to rounding in this scheme)
 }
 
 // Hand-over by opening: a block on a horizontal joint (no strength) is lifted by its top layer until the
@@ -340,13 +362,14 @@ TEST(Contacts, JointBondsOpenedPastTheReleaseDistanceHandTheirPairsToContactsWit
   jt.name = "j";
   jt.params = MohrCoulombJoint::Params{knj, knj, 0, 0, 30};
   jt.surfaces = joints::joint_set("j", 0.0, 0.0, Vec3(1, 1, 1), 100.0, Vec3(0, 0, 0), Vec3(2, 2, 2));
-  Model m = build_model(lat, {testing::rock_material()},
-                        {box("below", Vec3(0, 0, 0), Vec3(2, 2, 1)), box("above", Vec3(0, 0, 1), Vec3(2, 2, 2))},
-                        {jt});
+  Model m = build_model(
+      lat, {testing::rock_material()},
+      {box("below", Vec3(0, 0, 0), Vec3(2, 2, 1)), box("above", Vec3(0, 0, 1), Vec3(2, 2, 2))}, {jt});
   enable_contacts(m, ContactParams{});
   const auto below = particles_of(m, 0), above = particles_of(m, 1);
   std::vector<Index> top, bottom_of_above, top_of_below;
-  for (Index i : above) (m.particles.x0[static_cast<std::size_t>(i)].z() > 1.7 ? top : bottom_of_above).push_back(i);
+  for (Index i : above)
+    (m.particles.x0[static_cast<std::size_t>(i)].z() > 1.7 ? top : bottom_of_above).push_back(i);
   for (Index i : below)
     if (m.particles.x0[static_cast<std::size_t>(i)].z() > 0.7) top_of_below.push_back(i);
   Solver solver(m, stable_time_step(m, 0.5), Kinematics::kLarge);
@@ -365,7 +388,9 @@ TEST(Contacts, JointBondsOpenedPastTheReleaseDistanceHandTheirPairsToContactsWit
     for (Index i : above) f += m.particles.f[static_cast<std::size_t>(i)].z();
     return f;
   };
-  auto gap = [&] { return mean_displacement(m, bottom_of_above).z() - mean_displacement(m, top_of_below).z(); };
+  auto gap = [&] {
+    return mean_displacement(m, bottom_of_above).z() - mean_displacement(m, top_of_below).z();
+  };
   const double d = lat.d, v = 0.5;
   solver.set_conditions(conditions(v));
   double pull_max = 0;
@@ -388,11 +413,12 @@ TEST(Contacts, JointBondsOpenedPastTheReleaseDistanceHandTheirPairsToContactsWit
   for (int s = 0; s < 4000; ++s) solver.step();
   const double closure = -gap();
   const double expected = knj * 4.0 * closure;  // kn^J x the joint's 2 m x 2 m x the closure
-  const double got = push();  // upwards on the upper block
-  std::printf("hand-over by opening: %zu joint bonds released, largest pull while open %.3e N; closed by "
-              "%.4e m: contacts push %.6e N, kn^J A closure = %.6e N (%.3f %%), %zu contacts\n",
-              released, pull_max, closure, got, expected, 100 * (got / expected - 1),
-              solver.quick_metrics().contacts);
+  const double got = push();                    // upwards on the upper block
+  std::printf(
+      "hand-over by opening: %zu joint bonds released, largest pull while open %.3e N; closed by "
+      "%.4e m: contacts push %.6e N, kn^J A closure = %.6e N (%.3f %%), %zu contacts\n",
+      released, pull_max, closure, got, expected, 100 * (got / expected - 1),
+      solver.quick_metrics().contacts);
   // Each of the 16 facing pairs takes kn^J times its particle's face area d^2 (the joint's area per pair):
   // the same total stiffness; the margin is the damped residual oscillation after 4000 steps.
   EXPECT_NEAR(got / expected, 1.0, 0.01);

@@ -339,6 +339,7 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
   res.triangle.assign(nb, -1);
   res.normal.assign(nb, Vec3::Zero());
   res.area.assign(nb, 0.0);
+  res.crossing.assign(nb, 0.0);
   res.joints.resize(joints.size());
   res.bonds_per_triangle_count.resize(joints.size());
 
@@ -453,6 +454,8 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
     const bool forward = t.n.dot(x0[bj[e]] - x0[bi[e]]) > 0;
     res.normal[e] = forward ? t.n : Vec3(-t.n);
     res.area[e] = ad[id];
+    const double along = t.n.dot(x0[bj[e]] - x0[bi[e]]);
+    res.crossing[e] = std::clamp(t.n.dot(t.d - x0[bi[e]]) / along, 0.0, 1.0);
     CutResult::JointReport& rep = res.joints[static_cast<std::size_t>(j)];
     ++rep.bonds_cut;
     rep.represented_area += res.area[e];

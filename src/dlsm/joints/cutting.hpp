@@ -40,6 +40,9 @@ struct CutResult {
   std::vector<std::int32_t> triangle;  // per bond: triangle index within that joint, -1 if not cut
   std::vector<Vec3> normal;  // per bond: n^D oriented so that n^D . (x0[bj] - x0[bi]) > 0; zero if not cut
   std::vector<double> area;  // per bond: A^D, 0 if not cut
+  // per bond: where it crosses its triangle's plane, as the fraction of the way from x0[bi] to x0[bj]
+  // (in (0, 1)); 0 if not cut. The two ends' distances from the joint (contacts across it, issue 15).
+  std::vector<double> crossing;
   struct JointReport {
     std::string name;
     std::size_t triangles = 0;  // triangles of the surface (degenerate ones included)

@@ -26,6 +26,85 @@ ContactKinematics contact_kinematics(const Particles& p, const Contacts& c, std:
   return {n, c.distance - r, Vec3((p.v[j] - p.v[i]) * dt)};
 }
 
+// The facing contact of particle i (model/contacts.hpp FacingContacts): its partner (the other side's
+// particle nearest to it in the plane of its face, within one particle size aside; -1 for none), the
+// kinematics and the properties (the joint's, for the particle's area).
+struct Facing {
+  Index partner = -1;
+  ContactKinematics k{};
+  ContactProperties props{};
+};
+
+Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt) {
+  const auto& f = c.facing;
+  Facing out;
+  if (f.active_bonds[i] != 0 || f.normal[i] == Vec3::Zero()) return out;
+  Eigen::Quaterniond q =
+      p.block_rotation.empty() ? Eigen::Quaterniond::Identity() : p.block_rotation[p.block_of[i]];
+  if (q.coeffs().squaredNorm() == 0) q = Eigen::Quaterniond::Identity();
+  const Vec3 n = q * f.normal[i];
+  const Vec3 xi = p.x0[i] + p.u[i];
+  const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
+  double best = d2;
+  std::size_t best_pair = 0;
+  for (std::size_t s = f.begin[i]; s < f.begin[i + 1]; ++s) {
+    const std::size_t k = f.pairs[s];
+    const auto j = static_cast<std::size_t>(c.list.i[k] == static_cast<Index>(i) ? c.list.j[k] : c.list.i[k]);
+    const Vec3 r = p.x0[j] + p.u[j] - xi;
+    const Vec3 t = r - r.dot(n) * n;
+    const double t2 = t.squaredNorm();
+    if (t2 < best || (t2 == best && out.partner >= 0 && static_cast<Index>(j) < out.partner)) {
+      best = t2;
+      best_pair = k;
+      out.partner = static_cast<Index>(j);
+    }
+  }
+  if (out.partner < 0) return out;
+  const auto j = static_cast<std::size_t>(out.partner);
+  const Vec3 r = p.x0[j] + p.u[j] - xi;
+  out.k = {n, f.gap[i] + f.gap[j] - r.dot(n), Vec3((p.v[j] - p.v[i]) * dt)};
+  const ContactProperties& whole = c.properties[c.list.property[best_pair]];
+  const double share = f.area[i] / c.face_area;
+  out.props = {whole.kn * share, whole.ks * share, whole.tan_friction};
+  return out;
+}
+
+// The facing contacts' forces: evaluated per particle in parallel, added in particle order.
+void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>* magnitude,
+                       ContactCounts& counts) {
+  auto& f = c.facing;
+  const std::size_t n = p.x0.size();
+  std::vector<Vec3> force(n, Vec3::Zero());
+  std::vector<double> overlap(n, 0.0);
+#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Facing fc = facing_of(p, c, i, dt);
+    f.partner[i] = fc.partner;
+    if (fc.partner < 0) {
+      f.state[i] = ContactState{};
+      continue;
+    }
+    const ContactResponse r = LinearCoulombContact::respond(fc.props, fc.k, f.state[i]);
+    f.state[i] = r.state;
+    force[i] = r.force;
+    overlap[i] = fc.k.overlap;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!f.state[i].touching()) continue;
+    const auto j = static_cast<std::size_t>(f.partner[i]);
+    p.f[i] += force[i];
+    p.f[j] -= force[i];
+    if (magnitude) {
+      const double m = force[i].norm();
+      (*magnitude)[i] += m;
+      (*magnitude)[j] += m;
+    }
+    ++counts.touching;
+    counts.sliding += f.state[i].sliding() ? 1 : 0;
+    counts.max_overlap = std::max(counts.max_overlap, overlap[i]);
+  }
+}
+
 }  // namespace
 
 ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vector<double>* magnitude) {
@@ -35,6 +114,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
   std::vector<double> overlap(n);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t k = 0; k < n; ++k) {
+    if (l.facing[k]) continue;  // a facing pair acts through its particles' facing contacts
     const ContactKinematics ck = contact_kinematics(p, c, k, dt);
     const ContactResponse r = LinearCoulombContact::respond(c.properties[l.property[k]], ck, l.state[k]);
     l.state[k] = r.state;
@@ -57,6 +137,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     counts.sliding += l.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[k]);
   }
+  if (c.facing.any()) add_facing_forces(p, c, dt, magnitude, counts);
   c.max_overlap = std::max(c.max_overlap, counts.max_overlap);
   return counts;
 }
@@ -69,14 +150,43 @@ ContactCounts count_contacts(const Particles& p, const Contacts& c) {
     counts.sliding += c.list.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, c.distance - pair_vector(p, c.list, k).norm());
   }
+  if (c.facing.any())
+    for (std::size_t i = 0; i < p.x0.size(); ++i) {
+      if (!c.facing.state[i].touching()) continue;
+      ++counts.touching;
+      counts.sliding += c.facing.state[i].sliding() ? 1 : 0;
+      const Facing fc = facing_of(p, c, i, 0.0);
+      if (fc.partner >= 0) counts.max_overlap = std::max(counts.max_overlap, fc.k.overlap);
+    }
   return counts;
 }
 
 double contact_energy(const Particles& p, const Contacts& c) {
-  return deterministic_sum(c.list.size(), [&](std::size_t k) {
+  double e = deterministic_sum(c.list.size(), [&](std::size_t k) {
     return LinearCoulombContact::energy(c.properties[c.list.property[k]],
                                         c.distance - pair_vector(p, c.list, k).norm(), c.list.state[k]);
   });
+  if (c.facing.any())
+    e += deterministic_sum(p.x0.size(), [&](std::size_t i) {
+      if (!c.facing.state[i].touching()) return 0.0;
+      const Facing fc = facing_of(p, c, i, 0.0);
+      return fc.partner < 0 ? 0.0 : LinearCoulombContact::energy(fc.props, fc.k.overlap, c.facing.state[i]);
+    });
+  return e;
+}
+
+std::vector<FacingForce> facing_forces(const Particles& p, const Contacts& c) {
+  std::vector<FacingForce> out;
+  if (!c.facing.any()) return out;
+  for (std::size_t i = 0; i < p.x0.size(); ++i) {
+    const auto& s = c.facing.state[i];
+    if (!s.touching()) continue;
+    const Facing fc = facing_of(p, c, i, 0.0);
+    if (fc.partner < 0) continue;
+    out.push_back({static_cast<Index>(i), fc.partner, fc.k.n,
+                   -fc.props.kn * std::max(0.0, fc.k.overlap) * fc.k.n + s.shear, s.sliding()});
+  }
+  return out;
 }
 
 Vec3 contact_force(const Particles& p, const Contacts& c, std::size_t k) {

@@ -28,6 +28,15 @@ ContactCounts count_contacts(const Particles& p, const Contacts& c);
 // Elastic energy stored in the contacts (their last evaluated histories).
 double contact_energy(const Particles& p, const Contacts& c);
 
+// The facing contacts now touching (model/contacts.hpp FacingContacts), for outputs.
+struct FacingForce {
+  Index i, j;  // the particle and its partner across the joint
+  Vec3 n;      // the contact's normal (i's face normal turned with its block)
+  Vec3 force;  // on i
+  bool sliding;
+};
+std::vector<FacingForce> facing_forces(const Particles& p, const Contacts& c);
+
 // The force on i of listed pair k at the current positions and its history (for outputs; zero when apart).
 Vec3 contact_force(const Particles& p, const Contacts& c, std::size_t k);
 

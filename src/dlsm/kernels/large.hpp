@@ -213,37 +213,31 @@ DLSM_INLINE bool joint_released(const JointBonds& g, std::size_t e) {
 
 template <class State>
 struct LargeJointResponse {
-  Vec3 force;          // on i, in the current configuration (faded out near its release)
+  Vec3 force;          // on i, in the current configuration
   State state;         // the law's new history
   std::uint8_t event;  // the law's event
-  double fade;         // the factor the law's force and energy are taken with (1 away from release)
   bool release;        // slid or opened release_distance: to be released now (force zero)
 };
 
 // One joint bond in large kinematics: the law's response in the co-rotated frame, turned into the current
-// one. With contacts (release_distance > 0) the force fades out linearly while the bond's slip (or opening)
-// goes from half the release distance to all of it, where the bond is released: the pairs that face each
-// other after the slip take over through contacts, and the load moves to them over that slip, not in one
-// step.
+// one. With contacts (release_distance > 0) a bond that has slid or opened release_distance is released:
+// its particles then touch the other side through facing contacts (model/contacts.hpp), which measure the
+// overlap along the joint's normal as the bond did, with the same stiffness per area: the normal force goes
+// on without a jump.
 template <class Law>
 DLSM_INLINE LargeJointResponse<typename Law::State> large_joint_response(const Particles& p,
                                                                          const JointGroup<Law>& g,
                                                                          std::size_t e) {
   const LargeJointBond lb = large_joint_kinematics(p, g, e);
   const auto r = g.laws[g.law[e]].respond(lb.k, g.state[e]);
-  LargeJointResponse<typename Law::State> out{lb.q * r.force, r.state, r.event, 1.0, false};
+  LargeJointResponse<typename Law::State> out{lb.q * r.force, r.state, r.event, false};
   const double R = g.release_distance;
   if (R > 0) {
     const double opening = lb.k.du.dot(lb.k.n);
     const double slip = (lb.k.du - opening * lb.k.n).norm();
-    const double x = std::max(slip, opening);
-    if (x >= R) {
+    if (std::max(slip, opening) >= R) {
       out.release = true;
-      out.fade = 0.0;
       out.force = Vec3::Zero();
-    } else if (x > 0.5 * R) {
-      out.fade = (R - x) / (0.5 * R);
-      out.force *= out.fade;
     }
   }
   return out;

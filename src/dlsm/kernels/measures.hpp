@@ -27,10 +27,8 @@ template <class Group>
 double joint_energy(const Particles& p, const Group& g) {
   if (p.large_kinematics())
     return deterministic_sum(g.size(), [&](std::size_t e) {
-      if (joint_released(g, e)) return 0.0;
-      const double fade = large_joint_response(p, g, e).fade;
-      return fade == 0.0 ? 0.0
-                         : fade * g.laws[g.law[e]].energy(large_joint_kinematics(p, g, e).k, g.state[e]);
+      if (joint_released(g, e) || large_joint_response(p, g, e).release) return 0.0;
+      return g.laws[g.law[e]].energy(large_joint_kinematics(p, g, e).k, g.state[e]);
     });
   return deterministic_sum(g.size(), [&](std::size_t e) {
     return g.laws[g.law[e]].energy(joint_kinematics(p, g, e), g.state[e]);

@@ -114,8 +114,8 @@ struct ContactParams {
         {"release_distance", &ContactParams::release_distance, 0.5, in_range(0.0, 10.0, true, false), "d",
          "relative displacement at which a bond hands its pair over to contact detection",
          "a broken continuum bond is released once its particles moved this far apart (relative to their "
-         "bonded positions, not in compression); a joint bond's force fades out linearly between half this "
-         "slip and this slip (or opening), where it is released"}};
+         "bonded positions, not in compression); a joint bond once it has slid or opened this far (its "
+         "particles then touch the other side through facing contacts, along the joint's normal)"}};
     return table;
   }
 };

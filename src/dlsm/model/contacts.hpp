@@ -29,14 +29,37 @@ struct Model;
 struct ContactList {
   std::vector<Index> i, j;              // i < j, sorted by (i, j)
   std::vector<std::uint16_t> property;  // index into Contacts::properties
-  std::vector<ContactState> state;
+  std::vector<std::uint8_t> facing;     // 1: the two particles face the same joint from its two sides
+  std::vector<ContactState> state;      // sphere contacts only (a facing pair's history is its particles')
   std::size_t size() const { return i.size(); }
   void clear() {
     i.clear();
     j.clear();
     property.clear();
+    facing.clear();
     state.clear();
   }
+};
+
+// Contacts across a joint (facing contacts): a particle that faced a joint (it ended one of its bonds) and
+// whose joint bonds are all released touches the other side through the particle of that side nearest to
+// it in the plane of its own face (its face normal turned with its block). The overlap is measured along
+// that normal against the two particles' distances from the joint, not between centres: a block sliding
+// rigidly along a planar joint keeps the same overlap whichever particles face each other, at any
+// orientation of the joint in the lattice (sphere contacts would make the lattice's steps and gaps into
+// bumps of up to 0.13 d). Its shear history belongs to the particle and goes with it from partner to
+// partner. Each such particle carries half the area A^D of its joint bonds (so the two sides together carry
+// the joint's area, as its bonds did: the hand-over keeps the joint's normal stiffness).
+struct FacingContacts {
+  std::vector<Vec3> normal;                 // per particle: unit, from it across its joint (reference)
+  std::vector<double> gap;                  // per particle: its distance from the joint (reference)
+  std::vector<double> area;                 // per particle: half the A^D of its joint bonds
+  std::vector<std::uint16_t> active_bonds;  // per particle: joint bonds not released (at the last build)
+  std::vector<ContactState> state;          // per particle: the history of its facing contact
+  std::vector<Index> partner;               // per particle: its partner at the last evaluation, or -1
+  std::vector<std::size_t> begin;           // CSR over particles of the listed facing pairs (both ends)
+  std::vector<std::size_t> pairs;           // indices into ContactList
+  bool any() const { return !normal.empty(); }
 };
 
 struct Contacts {
@@ -49,6 +72,9 @@ struct Contacts {
   std::vector<std::uint16_t> material;  // per particle
   std::vector<std::uint16_t> joint;     // per particle: the joint it faces + 1, 0 for none
   ContactList list;
+  FacingContacts facing;      // empty in a model without joint bonds
+  double facing_reach = 0;    // m: the largest centre distance of facing partners that must be listed
+  double face_area = 0;       // m^2: a particle's share of a face (the lattice's volume per particle^(2/3))
   std::vector<Vec3> x_build;  // positions at the last build
   bool rebuild_needed = true;
   std::uint64_t builds = 0;

@@ -44,12 +44,13 @@ struct JointBonds {
   std::vector<std::int32_t> triangle;  // triangle (within its surface) that cut the bond
   std::vector<Vec3> normal;            // n^D, from i to j
   std::vector<double> area;            // A^D
+  std::vector<double> crossing;        // where the joint crosses it, the fraction of the way from i to j
   // In-situ pre-deformation (empty unless a stage set an initial stress): added to u_j - u_i so that the
   // joint carries the initial traction at zero displacement.
   std::vector<Vec3> du0;
   // With contacts (model/contacts.hpp; empty without): 1 once the bond has handed its pair over to contact
-  // detection (slid or opened release_distance); it then has no force. Its force fades out linearly between
-  // half that displacement and release_distance (kernels/large.hpp large_joint_response).
+  // detection (slid or opened release_distance); it then has no force, and its particles touch the other side
+  // through facing contacts (kernels/large.hpp large_joint_response).
   std::vector<std::uint8_t> released;
   double release_distance = 0;  // m
   std::size_t releases = 0;     // bonds released so far (a new one makes the contacts rebuild their list)

@@ -173,6 +173,7 @@ void cut_joints(Model& m) {
       g.triangle.push_back(cut.triangle[e]);
       g.normal.push_back(cut.normal[e]);
       g.area.push_back(cut.area[e]);
+      g.crossing.push_back(cut.crossing[e]);
       g.state.emplace_back();
     });
   }
@@ -201,6 +202,7 @@ void slab_joint_bonds(Group& g, Index n) {
   apply_order(g.triangle, order);
   apply_order(g.normal, order);
   apply_order(g.area, order);
+  apply_order(g.crossing, order);
   apply_order(g.state, order);
 }
 

@@ -216,6 +216,12 @@ void Outputs::write_contacts(Solver& s, const std::vector<Vec3>& pos, int frame)
     shear.push_back((f - f.dot(n) * n).norm());
     sliding.push_back(c.list.state[k].sliding() ? 1 : 0);
   }
+  for (const auto& fc : facing_forces(m.particles, c)) {
+    lines.push_back({static_cast<std::int32_t>(fc.i), static_cast<std::int32_t>(fc.j)});
+    normal.push_back(-fc.force.dot(fc.n));
+    shear.push_back((fc.force - fc.force.dot(fc.n) * fc.n).norm());
+    sliding.push_back(fc.sliding ? 1 : 0);
+  }
   const std::string name = fmt::format("contacts_{:06d}.vtu", frame);
   io::write_lines_vtu(
       dir_ / "vtk" / name, pos, lines, {},
