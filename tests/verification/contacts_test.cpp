@@ -424,6 +424,230 @@ TEST(Contacts, JointBondsOpenedPastTheReleaseDistanceHandTheirPairsToContactsWit
   EXPECT_NEAR(got / expected, 1.0, 0.01);
 }
 
+// A block of base b (along the slope) and height h on an incline of angle alpha with joint friction phi:
+// the incline is a fixed horizontal table under gravity tilted by alpha (the incline's own frame), the block
+// joined to it by a horizontal Mohr-Coulomb joint without strength. The classical regime chart (Goodman &
+// Bray; Hoek & Bray, Rock Slope Engineering, Fig. 9.1): it slides when tan(alpha) > tan(phi), topples when
+// tan(alpha) > b/h, both, or neither.
+struct Incline {
+  double alpha_deg, phi_deg;
+  int nb, nh;  // particles along the slope and up
+};
+
+struct InclineRun {
+  double rotation_deg = 0;  // of the block's upslope edge, at the end
+  double edge_slide = 0;    // how far its downslope bottom corner moved along the slope, m
+  double time_to_45 = -1;   // when it had turned 45 degrees (toppling), s
+  double slide_at_45 = 0;   // how far its downslope bottom corner had moved by then, m
+  double rest_rotation_deg = 0, rest_speed = 0;  // after a damped settling stage (toppling cases)
+  double predicted_45 = -1;         // the rigid block's time to turn 45 degrees about that corner, s
+  double predicted_45_inner = -1;   // the same about the point below the outermost particles' centres
+  double kinetic_energy = 0;        // at the end
+  double weight_height = 0;         // m g h, for scale
+  double pivot_x = 0, pivot_z = 0;  // the downslope bottom particle's reference centre
+  Model model;
+};
+
+constexpr double kInclineD = 0.25;
+
+// The time a rigid body of these particles takes to turn from rest by theta1 about the y axis through the
+// corner, under gravity g: (1/2) I w^2 = M g . (r_c(theta) - r_c(0)), t = int dtheta / w, with theta =
+// theta1 u^2 (the start, where w ~ sqrt(theta), becomes smooth), Simpson's rule on 2000 intervals.
+double rigid_toppling_time(const Particles& p, const std::vector<Index>& set, const Vec3& corner,
+                           const Vec3& g, double theta1) {
+  double I = 0, M = 0;
+  Vec3 rc = Vec3::Zero();
+  for (Index k : set) {
+    const auto i = static_cast<std::size_t>(k);
+    const Vec3 r = p.x0[i] + p.u[i] - corner;
+    I += p.mass[i] * (r.x() * r.x() + r.z() * r.z());
+    M += p.mass[i];
+    rc += p.mass[i] * r;
+  }
+  rc /= M;
+  auto turned = [&](double th) {  // +y rotation by th: x' = x cos + z sin, z' = -x sin + z cos
+    return Vec3(rc.x() * std::cos(th) + rc.z() * std::sin(th), rc.y(),
+                -rc.x() * std::sin(th) + rc.z() * std::cos(th));
+  };
+  auto integrand = [&](double u) {
+    if (u == 0) {
+      // w ~ u sqrt(2 theta1 tau0 / I), tau0 = M g . d r_c/dtheta at 0.
+      const Vec3 dr(rc.z(), 0, -rc.x());
+      const double tau0 = M * g.dot(dr);
+      return 2 * theta1 / std::sqrt(2 * theta1 * tau0 / I);
+    }
+    const double th = theta1 * u * u;
+    const double w = std::sqrt(2 * M * g.dot(turned(th) - rc) / I);
+    return 2 * theta1 * u / w;
+  };
+  const int n = 2000;
+  double sum = integrand(0) + integrand(1);
+  for (int k = 1; k < n; ++k) sum += (k % 2 ? 4 : 2) * integrand(double(k) / n);
+  return sum / (3.0 * n);
+}
+
+InclineRun run_incline(const Incline& c, double duration, double settle_damping = 0.0) {
+  LatticeSpec lat;
+  lat.d = kInclineD;
+  const double d = lat.d, b = c.nb * d, h = c.nh * d, width = 2 * d;
+  Joint jt;
+  jt.name = "incline";
+  const double knj = 4e8;  // per unit area, about the rock's E / d
+  // URD (incremental Coulomb shear, no dilation): the paper's Mohr-Coulomb joint caps the total shear
+  // deformation, which is not dissipative under a rocking normal load (a resting block on it gains energy
+  // without damping); the URD law unloads along its elastic branch.
+  URDJoint::Params urd;
+  urd.kn = knj;
+  urd.ks = knj;
+  urd.friction_deg = c.phi_deg;
+  jt.params = urd;
+  const double length = b + 4 * h;  // room to slide or to land after toppling
+  jt.surfaces = joints::joint_set("incline", 0.0, 0.0, Vec3(0, 0, 2 * d), 100.0, Vec3(0, 0, 0),
+                                  Vec3(length, width, 2 * d + h));
+  const double x0 = std::round(0.5 * h / d) * d;  // the block's faces between lattice sites
+  Model m = build_model(lat, {testing::rock_material(1e8, 0.2)},
+                        {box("incline", Vec3(0, 0, 0), Vec3(length, width, 2 * d)),
+                         box("block", Vec3(x0, 0, 2 * d), Vec3(x0 + b, width, 2 * d + h))},
+                        {jt});
+  ContactParams cp;
+  cp.friction_deg = c.phi_deg;  // the block's other faces on the incline: the same rock, the same friction
+  enable_contacts(m, cp);
+  const auto base = particles_of(m, 0), block = particles_of(m, 1);
+  Solver solver(m, stable_time_step(m, 0.5), Kinematics::kLarge);
+  const double a = c.alpha_deg * M_PI / 180.0;
+  Conditions cond;
+  VelocityConstraint fix;
+  fix.particles = base;
+  fix.mask = kFixX | kFixY | kFixZ;
+  cond.constraints.push_back(fix);
+  // First the block settles on the joint under the normal part of its weight (damped), as a model is
+  // brought to equilibrium before the load that matters; then the incline's full gravity, undamped.
+  cond.gravity = 9.81 * Vec3(0, 0, -std::cos(a));
+  cond.damping.local = 0.8;
+  solver.set_conditions(cond);
+  while (solver.time() < 0.2) solver.step();
+  cond.gravity = 9.81 * Vec3(std::sin(a), 0, -std::cos(a));  // downslope is +x
+  cond.damping.local = settle_damping;
+  solver.set_conditions(cond);
+  const double t_release = solver.time();
+  // The upslope edge's bottom and top particles, and the downslope bottom one (the pivot of toppling).
+  const auto& p = m.particles;
+  auto at = [&](double x, double z) {
+    for (Index i : block)
+      if ((p.x0[static_cast<std::size_t>(i)] - Vec3(x, 0.5 * d, z)).norm() < 1e-9)
+        return static_cast<std::size_t>(i);
+    ADD_FAILURE() << "no particle at " << x << ", " << z;
+    return std::size_t{0};
+  };
+  const std::size_t lo = at(x0 + 0.5 * d, 2.5 * d), hi = at(x0 + 0.5 * d, 2 * d + h - 0.5 * d),
+                    pivot = at(x0 + b - 0.5 * d, 2.5 * d);
+  auto rotation = [&] {
+    const Vec3 e = (p.x0[hi] + p.u[hi]) - (p.x0[lo] + p.u[lo]);
+    return std::atan2(e.x(), e.z()) * 180.0 / M_PI;  // > 0: turned downslope
+  };
+  InclineRun r;
+  r.pivot_x = p.x0[pivot].x();
+  r.pivot_z = p.x0[pivot].z();
+  const Vec3 u_pivot0 = p.u[pivot];
+  const double hd = 0.5 * d;
+  auto corner_slide = [&](double rot_deg) {
+    // The block's downslope bottom corner (half a particle size out and down from that particle), carried
+    // with the block's rotation: it stays where it was when the block topples about it, and moves when
+    // the block slides.
+    const double th = rot_deg * M_PI / 180.0;
+    return p.u[pivot].x() - u_pivot0.x() + (hd * std::cos(th) - hd * std::sin(th)) - hd;
+  };
+  {
+    const Vec3 corner = p.x0[pivot] + p.u[pivot] + Vec3(hd, 0, -hd);
+    r.predicted_45 = rigid_toppling_time(p, block, corner, cond.gravity, M_PI / 4);
+    r.predicted_45_inner =
+        rigid_toppling_time(p, block, p.x0[pivot] + p.u[pivot] + Vec3(0, 0, -hd), cond.gravity, M_PI / 4);
+  }
+  while (solver.time() < t_release + duration) {
+    solver.step();
+    if (r.time_to_45 < 0 && rotation() >= 45.0) {
+      r.time_to_45 = solver.time() - t_release;
+      r.slide_at_45 = corner_slide(rotation());
+    }
+  }
+  r.rotation_deg = rotation();
+  r.edge_slide = corner_slide(r.rotation_deg);
+  if (r.time_to_45 >= 0) {  // toppled: let it come to rest (damped), where it landed
+    cond.damping.local = 0.7;
+    solver.set_conditions(cond);
+    const double t1 = solver.time();
+    while (solver.time() < t1 + 1.0) solver.step();
+    r.rest_rotation_deg = rotation();
+    r.rest_speed = std::sqrt(2 * solver.quick_metrics().kinetic_energy / (2450.0 * b * h * width));
+  }
+  r.kinetic_energy = solver.quick_metrics().kinetic_energy;
+  double mass = 0;
+  for (Index i : block) mass += p.mass[static_cast<std::size_t>(i)];
+  r.weight_height = mass * 9.81 * h;
+  r.model = std::move(m);
+  return r;
+}
+
+// The regime chart: eight (alpha, phi, b/h) cases, two in each regime, each away from the chart's lines
+// (also for the lattice's effective base b - d between the outer particles' centres), classified by the
+// run within 1.2 s of release: toppled = turned past 45 degrees; slid = its downslope bottom corner moved
+// more than half a particle size along the slope (by the time it turned 45 degrees if it toppled: a
+// toppling block's corner stays within a few per cent of d, a sliding one moves many d).
+// The "sliding and toppling" cases also have b/h < tan(phi): a block released from rest that slides feels
+// gravity tilted by phi, not alpha, in its own accelerating frame (the friction force takes the rest), so it
+// topples while sliding only if b/h < tan(phi); with tan(phi) < b/h < tan(alpha) it slides without toppling
+// (Sagaseta 1986, a refinement of the chart's line b/h = tan(alpha) for this region).
+TEST(Contacts, BlockOnAnInclineSlidesTopplesBothOrNeitherAsTheRegimeChartSays) {
+  const Incline cases[] = {
+      {20, 35, 8, 8}, {30, 40, 8, 8},  // stable: tan(alpha) < tan(phi) and < b/h = 1
+      {35, 20, 8, 8}, {32, 15, 8, 8},  // sliding: tan(alpha) > tan(phi), < b/h = 1
+      {35, 55, 4, 8}, {40, 60, 4, 9},  // toppling: tan(alpha) < tan(phi), > b/h = 0.5, 0.33
+      {50, 35, 3, 9}, {45, 30, 2, 8},  // sliding and toppling: also b/h < tan(phi) (see below)
+  };
+  int right = 0;
+  for (const auto& c : cases) {
+    const double ta = std::tan(c.alpha_deg * M_PI / 180), tp = std::tan(c.phi_deg * M_PI / 180);
+    const double bh = double(c.nb) / c.nh;
+    const bool slides = ta > tp, topples = ta > bh;
+    const InclineRun r = run_incline(c, 1.2);
+    const bool toppled = r.time_to_45 >= 0;
+    const double slide = toppled ? r.slide_at_45 : r.edge_slide;
+    const bool slid = slide > 0.5 * kInclineD;
+    std::printf(
+        "incline alpha %2.0f phi %2.0f b/h %.2f: expected %s%s; turned %6.1f deg, corner slid %.4f m "
+        "(%.3f d)%s",
+        c.alpha_deg, c.phi_deg, bh, slides ? "sliding" : (topples ? "" : "stable"),
+        topples ? (slides ? " and toppling" : "toppling") : "", r.rotation_deg, slide, slide / kInclineD,
+        toppled ? " by 45 degrees" : "");
+    if (toppled)
+      std::printf(
+          "; 45 degrees at %.4f s (rigid block about its corner %.4f s, %+.2f %%; about the point "
+          "below its outer particles %.4f s, %+.2f %%); at rest %.1f deg, %.2e m/s",
+          r.time_to_45, r.predicted_45, 100 * (r.time_to_45 / r.predicted_45 - 1), r.predicted_45_inner,
+          100 * (r.time_to_45 / r.predicted_45_inner - 1), r.rest_rotation_deg, r.rest_speed);
+    std::printf("\n");
+    EXPECT_EQ(slid, slides) << c.alpha_deg << " " << c.phi_deg << " " << bh;
+    EXPECT_EQ(toppled, topples) << c.alpha_deg << " " << c.phi_deg << " " << bh;
+    if (topples && !slides) {
+      // Toppled about its corner: it lands on its side and comes to rest there (damped).
+      EXPECT_NEAR(r.rest_rotation_deg, 90.0, 5.0);
+      EXPECT_LT(r.rest_speed, 1e-3);
+      // The rigid-body time to 45 degrees about the block's corner, and about the point under its
+      // outermost particles' centres: the lattice block's edge is supported between the two (its outer
+      // particles' bonds and contacts reach from the one to the other), so its time lies between them. The
+      // issue's 5 % against the corner is met only as d / b -> 0 (docs/VERIFICATION.md).
+      EXPECT_GT(r.time_to_45, r.predicted_45_inner);
+      EXPECT_LT(r.time_to_45, r.predicted_45);
+    }
+    if (!slides && !topples) {  // stable: it has not moved
+      EXPECT_LT(std::abs(r.rotation_deg), 0.5);
+      EXPECT_LT(std::abs(r.edge_slide), 0.05 * kInclineD);
+    }
+    right += slid == slides && toppled == topples;
+  }
+  EXPECT_EQ(right, 8);
+}
+
 TEST(Contacts, ResultsDoNotDependOnTheThreadCount) {
   // Big enough for every parallel loop to run parallel (> kParallelMin particles, bonds and listed pairs:
   // the skin of one particle size lists about ten base particles per bottom particle).

@@ -125,7 +125,7 @@ void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
     using Law = typename std::decay_t<decltype(g)>::Law;
     out.push_back(dataset(std::string(Law::kName) + "_released", g.released, g.size()));
   });
-  std::vector<double> pairs, shear;
+  std::vector<double> pairs, shear, rest;
   std::vector<std::uint8_t> flags;
   for (std::size_t k = 0; k < c.list.size(); ++k) {
     if (c.list.state[k].flags == 0 && c.list.state[k].shear == Vec3::Zero()) continue;
@@ -133,6 +133,7 @@ void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
     pairs.push_back(static_cast<double>(c.list.j[k]));
     for (int a = 0; a < 3; ++a) shear.push_back(c.list.state[k].shear[a]);
     flags.push_back(c.list.state[k].flags);
+    rest.push_back(c.list.state[k].rest);
   }
   const auto any = [&](const char* name, auto values) {
     Dataset d = dataset(name, std::move(values), 0);
@@ -142,6 +143,7 @@ void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
   any("contact_pairs", std::move(pairs));
   any("contact_shear", std::move(shear));
   any("contact_flags", std::move(flags));
+  any("contact_rest", std::move(rest));
   out.push_back(dataset("contact_max_overlap", std::vector<double>{c.max_overlap}, 1));
   if (c.facing.any()) {
     const std::size_t n = m.particles.x0.size();
@@ -167,8 +169,9 @@ void restore_contact_sets(const std::vector<Dataset>& d, std::size_t& k, Model& 
   const auto& pairs = std::get<std::vector<double>>(d[k++].values);
   const auto& shear = std::get<std::vector<double>>(d[k++].values);
   const auto& flags = std::get<std::vector<std::uint8_t>>(d[k++].values);
+  const auto& rest = std::get<std::vector<double>>(d[k++].values);
   const std::size_t count = flags.size();
-  if (pairs.size() != 2 * count || shear.size() != 3 * count)
+  if (pairs.size() != 2 * count || shear.size() != 3 * count || rest.size() != count)
     corrupt(fmt::format("its contact datasets disagree ({} pairs, {} shear values, {} flags)",
                         pairs.size() / 2, shear.size() / 3, count));
   c.list.clear();
@@ -182,13 +185,13 @@ void restore_contact_sets(const std::vector<Dataset>& d, std::size_t& k, Model& 
     c.list.i.push_back(static_cast<Index>(i));
     c.list.j.push_back(static_cast<Index>(j));
     c.list.property.push_back(0);  // set again by the rebuild
-    c.list.state.push_back(ContactState{vec3_at(shear, e), flags[e]});
+    c.list.state.push_back(ContactState{vec3_at(shear, e), flags[e], rest[e]});
   }
   c.max_overlap = std::get<std::vector<double>>(d[k++].values).at(0);
   if (c.facing.any()) {
     const auto& fs = std::get<std::vector<double>>(d[k++].values);
     const auto& ff = std::get<std::vector<std::uint8_t>>(d[k++].values);
-    for (std::size_t i = 0; i < ff.size(); ++i) c.facing.state[i] = ContactState{vec3_at(fs, i), ff[i]};
+    for (std::size_t i = 0; i < ff.size(); ++i) c.facing.state[i] = ContactState{vec3_at(fs, i), ff[i], 0.0};
   }
   c.rebuild_needed = true;
 }

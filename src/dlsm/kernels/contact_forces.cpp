@@ -15,6 +15,14 @@ Vec3 pair_vector(const Particles& p, const ContactList& l, std::size_t k) {
   return (p.x0[j] + p.u[j]) - (p.x0[i] + p.u[i]);
 }
 
+// The distance a sphere contact's overlap is measured from: its rest distance while it touches, else the
+// contact distance, or the current distance if that is closer (ContactState::rest).
+double rest_distance(const Contacts& c, std::size_t k, double r) {
+  const auto& s = c.list.state[k];
+  if (s.touching() && s.rest > 0) return s.rest;
+  return (s.flags & kContactApart) != 0 ? c.distance : std::min(c.distance, r);
+}
+
 ContactKinematics contact_kinematics(const Particles& p, const Contacts& c, std::size_t k, double dt) {
   const Vec3 d = pair_vector(p, c.list, k);
   const double r = d.norm();
@@ -23,7 +31,7 @@ ContactKinematics contact_kinematics(const Particles& p, const Contacts& c, std:
   // Coincident centres have no direction: the overlap is then the whole distance, along x (never reached
   // in practice, the contact pushes the particles apart long before).
   const Vec3 n = r > 0 ? Vec3(d / r) : Vec3(Vec3::UnitX());
-  return {n, c.distance - r, Vec3((p.v[j] - p.v[i]) * dt)};
+  return {n, rest_distance(c, k, r) - r, Vec3((p.v[j] - p.v[i]) * dt)};
 }
 
 // The facing contact of particle i (model/contacts.hpp FacingContacts): its partner (the other side's
@@ -39,10 +47,12 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
   const auto& f = c.facing;
   Facing out;
   if (f.active_bonds[i] != 0 || f.normal[i] == Vec3::Zero()) return out;
-  Eigen::Quaterniond q =
-      p.block_rotation.empty() ? Eigen::Quaterniond::Identity() : p.block_rotation[p.block_of[i]];
-  if (q.coeffs().squaredNorm() == 0) q = Eigen::Quaterniond::Identity();
-  const Vec3 n = q * f.normal[i];
+  const auto block_turn = [&](std::size_t k) {
+    if (p.block_rotation.empty()) return Eigen::Quaterniond::Identity();
+    const Eigen::Quaterniond& q = p.block_rotation[p.block_of[k]];
+    return q.coeffs().squaredNorm() == 0 ? Eigen::Quaterniond::Identity() : q;
+  };
+  const Vec3 n = block_turn(i) * f.normal[i];
   const Vec3 xi = p.x0[i] + p.u[i];
   const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
   double best = d2;
@@ -51,6 +61,12 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
     const std::size_t k = f.pairs[s];
     const auto j = static_cast<std::size_t>(c.list.i[k] == static_cast<Index>(i) ? c.list.j[k] : c.list.i[k]);
     const Vec3 r = p.x0[j] + p.u[j] - xi;
+    if (r.dot(n) <= 0) continue;  // behind its face (a turned block's face): not a partner across it
+    // The two faces must still be parallel (within 14 degrees, cos = 0.97): the overlap from the two
+    // particles' distances to the joint holds for faces that still lie on each other; a block turned away
+    // from its joint (toppling) or onto another face meets the other side through sphere contacts, which
+    // start without a force where they are (ContactState::rest).
+    if (n.dot(block_turn(j) * f.normal[j]) > -0.97) continue;
     const Vec3 t = r - r.dot(n) * n;
     const double t2 = t.squaredNorm();
     if (t2 < best || (t2 == best && out.partner >= 0 && static_cast<Index>(j) < out.partner)) {
@@ -112,16 +128,34 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
   const std::size_t n = l.size();
   std::vector<Vec3> force(n);
   std::vector<double> overlap(n);
+  ContactCounts counts;
+  if (c.facing.any()) add_facing_forces(p, c, dt, magnitude, counts);
+  const auto& partner = c.facing.partner;
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t k = 0; k < n; ++k) {
-    if (l.facing[k]) continue;  // a facing pair acts through its particles' facing contacts
+    // A facing pair that is one particle's facing contact acts through it; any other pair (facing pairs
+    // whose particles face elsewhere, a turned block's corner) is a sphere contact.
+    if (l.facing[k] && (partner[static_cast<std::size_t>(l.i[k])] == l.j[k] ||
+                        partner[static_cast<std::size_t>(l.j[k])] == l.i[k])) {
+      l.state[k] = ContactState{};
+      continue;
+    }
+    // A pair that approached from beyond the contact distance touches there; one first seen inside it
+    // (a face turned away from the joint it faced, bodies placed overlapping) touches where it is, without
+    // a force, and pushes back only as it comes closer.
     const ContactKinematics ck = contact_kinematics(p, c, k, dt);
+    const double dist = pair_vector(p, l, k).norm(), rest = ck.overlap + dist;
     const ContactResponse r = LinearCoulombContact::respond(c.properties[l.property[k]], ck, l.state[k]);
     l.state[k] = r.state;
+    if (r.state.touching())
+      l.state[k].rest = rest;
+    else if (dist >= c.distance)
+      l.state[k].flags = kContactApart;
+    else  // inside, not pushing: touching at its distance now
+      l.state[k] = ContactState{Vec3::Zero(), kContactTouching, dist};
     force[k] = r.force;
-    overlap[k] = ck.overlap;
+    overlap[k] = c.distance - dist;
   }
-  ContactCounts counts;
   for (std::size_t k = 0; k < n; ++k) {
     if (!l.state[k].touching()) continue;
     const auto i = static_cast<std::size_t>(l.i[k]);
@@ -137,7 +171,6 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     counts.sliding += l.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[k]);
   }
-  if (c.facing.any()) add_facing_forces(p, c, dt, magnitude, counts);
   c.max_overlap = std::max(c.max_overlap, counts.max_overlap);
   return counts;
 }
@@ -163,8 +196,9 @@ ContactCounts count_contacts(const Particles& p, const Contacts& c) {
 
 double contact_energy(const Particles& p, const Contacts& c) {
   double e = deterministic_sum(c.list.size(), [&](std::size_t k) {
-    return LinearCoulombContact::energy(c.properties[c.list.property[k]],
-                                        c.distance - pair_vector(p, c.list, k).norm(), c.list.state[k]);
+    const double r = pair_vector(p, c.list, k).norm();
+    return LinearCoulombContact::energy(c.properties[c.list.property[k]], rest_distance(c, k, r) - r,
+                                        c.list.state[k]);
   });
   if (c.facing.any())
     e += deterministic_sum(p.x0.size(), [&](std::size_t i) {
@@ -195,7 +229,7 @@ Vec3 contact_force(const Particles& p, const Contacts& c, std::size_t k) {
   const Vec3 d = pair_vector(p, c.list, k);
   const double r = d.norm();
   const Vec3 n = r > 0 ? Vec3(d / r) : Vec3(Vec3::UnitX());
-  return -c.properties[c.list.property[k]].kn * std::max(0.0, c.distance - r) * n + s.shear;
+  return -c.properties[c.list.property[k]].kn * std::max(0.0, rest_distance(c, k, r) - r) * n + s.shear;
 }
 
 }  // namespace dlsm

@@ -14,7 +14,9 @@
 //     its component along d (to_current).
 // Per joint bond (co-rotational): Q the mean rotation of the two blocks it joins (each block, the particles
 // joined by intact continuum bonds, turned as a body: the best-fit rotation of its particles), the law sees
-// du = Q^T d - dx (+ in-situ du0) with the reference joint normal n^D (so the normal turns with the blocks,
+// du = Q^T (d - (s R_a + (1 - s) R_b) dx) (+ in-situ du0: the jump at the point where the bond crosses the
+// joint, a fraction s from i, each side carried by its block) with the reference joint normal n^D (so the
+// normal turns with the blocks,
 // and the laws' shear histories stay in the co-rotated frame), and its force is Q f. The blocks' rotations,
 // not the particles': a particle's own R also holds its elastic rotation (of the order of the strain), and
 // that rotation times the bond length is of the order of a stiff joint's whole elastic deformation (a block
@@ -126,10 +128,20 @@ DLSM_INLINE LargeJointBond large_joint_kinematics(const Particles& p, const Join
   const auto i = static_cast<std::size_t>(g.i[e]);
   const auto j = static_cast<std::size_t>(g.j[e]);
   LargeJointBond r;
-  r.q = mean_rotation(p.block_rotation[p.block_of[i]], p.block_rotation[p.block_of[j]]);
+  const Quat& qa = p.block_rotation[p.block_of[i]];
+  const Quat& qb = p.block_rotation[p.block_of[j]];
+  r.q = mean_rotation(qa, qb);
   const Vec3 dx = p.x0[j] - p.x0[i];
   r.d = dx + (p.u[j] - p.u[i]);
-  r.k = JointKinematics{Vec3(r.q.conjugate() * r.d) - dx, g.normal[e], g.area[e]};
+  // The jump across the joint at the point P where the bond crosses it (a fraction s of the way from i):
+  // each block carries its side of P with its own rotation, x_i + R_a (P - X_i) and x_j + R_b (P - X_j), so
+  // the jump is d - (s R_a + (1 - s) R_b) dx (zero for any rigid motion of the two blocks together, and for
+  // two blocks turning relative to each other about P; an unknown rotation is the other block's).
+  const Quat& ra = qa.coeffs().squaredNorm() > 0 ? qa : r.q;
+  const Quat& rb = qb.coeffs().squaredNorm() > 0 ? qb : r.q;
+  const double s = g.crossing.empty() ? 0.5 : g.crossing[e];
+  const Vec3 carried = s * (ra * dx) + (1.0 - s) * (rb * dx);
+  r.k = JointKinematics{Vec3(r.q.conjugate() * Vec3(r.d - carried)), g.normal[e], g.area[e]};
   if (!g.du0.empty()) r.k.du += g.du0[e];
   return r;
 }

@@ -34,12 +34,17 @@ struct ContactKinematics {
 // ContactState::flags bits.
 inline constexpr std::uint8_t kContactTouching = 1;  // overlap > 0 in the last evaluation
 inline constexpr std::uint8_t kContactSliding = 2;   // the Coulomb limit was reached in the last evaluation
+inline constexpr std::uint8_t kContactApart = 4;  // seen at or beyond the contact distance (sphere contacts)
 
 // The history of one contact: the tangential (shear) force on i, carried from step to step and turned into
 // the current tangent plane; zero once the particles separate.
 struct ContactState {
   Vec3 shear = Vec3::Zero();
   std::uint8_t flags = 0;
+  // The distance the overlap is measured from (sphere contacts; 0 until touching): the contact distance,
+  // or the pair's distance when it was first seen touching if that was closer (a pair that starts inside
+  // the contact distance, such as two faces that stop facing each other, starts without a force).
+  double rest = 0;
   bool touching() const { return (flags & kContactTouching) != 0; }
   bool sliding() const { return (flags & kContactSliding) != 0; }
 };
@@ -74,7 +79,7 @@ struct LinearCoulombContact {
       shear = norm > 0 ? Vec3(shear * (limit / norm)) : Vec3(Vec3::Zero());
       flags |= kContactSliding;
     }
-    return {-fn * k.n + shear, ContactState{shear, flags}};
+    return {-fn * k.n + shear, ContactState{shear, flags, s.rest}};
   }
 
   // Elastic energy stored in a contact: 1/2 kn overlap^2 + 1/2 |F^s|^2 / ks.

@@ -48,7 +48,10 @@ struct ContactList {
 // rigidly along a planar joint keeps the same overlap whichever particles face each other, at any
 // orientation of the joint in the lattice (sphere contacts would make the lattice's steps and gaps into
 // bumps of up to 0.13 d). Its shear history belongs to the particle and goes with it from partner to
-// partner. Each such particle carries half the area A^D of its joint bonds (so the two sides together carry
+// partner. A partner must be in front of the face, its own face parallel to it (within 14 degrees; a
+// block turned onto another face, or past its joint, has particles beside or behind it:
+// they, and facing pairs no particle takes as its partner, meet as sphere contacts). Each such particle
+// carries half the area A^D of its joint bonds (so the two sides together carry
 // the joint's area, as its bonds did: the hand-over keeps the joint's normal stiffness).
 struct FacingContacts {
   std::vector<Vec3> normal;                 // per particle: unit, from it across its joint (reference)
