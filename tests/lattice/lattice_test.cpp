@@ -7,6 +7,8 @@
 
 #include "dlsm/core/error.hpp"
 #include "dlsm/joints/geometry.hpp"
+#include "dlsm/kernels/kernels.hpp"
+#include "dlsm/kernels/measures.hpp"
 #include "dlsm/laws/stiffness.hpp"
 #include "support/test_support.hpp"
 
@@ -42,15 +44,17 @@ TEST(Lattice, AlphaMatchesSumOfSquaredLengthsOverVolumeInTheBulk) {
     s.type = type;
     s.d = 0.2;
     const auto lc = lattice_constants(s);
-    // Measure sum l^2 / V on a block, counting only bonds of particles far from the surface.
+    // Measure sum w l^2 / V (w: the bond's spring weight) on a block, counting only bonds of particles far
+    // from the surface.
     const Model m = testing::make_block({3, 3, 3}, s.d, 1e9, 0.2, 2450, type);
     double sum = 0;
     long n = 0;
     std::vector<double> per(m.particles.x0.size(), 0.0);
     for (std::size_t e = 0; e < m.bonds.size(); ++e) {
-      const double l2 = std::pow(m.bonds.directions[m.bonds.dir[e]].l, 2);
-      per[static_cast<std::size_t>(m.bonds.i[e])] += 0.5 * l2;
-      per[static_cast<std::size_t>(m.bonds.j[e])] += 0.5 * l2;
+      const double l = m.bonds.directions[m.bonds.dir[e]].l;
+      const double wl2 = spring_weight(s, l) * l * l;
+      per[static_cast<std::size_t>(m.bonds.i[e])] += 0.5 * wl2;
+      per[static_cast<std::size_t>(m.bonds.j[e])] += 0.5 * wl2;
     }
     for (std::size_t i = 0; i < per.size(); ++i) {
       if (((m.particles.x0[i].array() - 1.5).abs() < 0.8).all()) {
@@ -63,6 +67,41 @@ TEST(Lattice, AlphaMatchesSumOfSquaredLengthsOverVolumeInTheBulk) {
   LatticeSpec c;
   c.d = 0.5;
   EXPECT_DOUBLE_EQ(lattice_constants(c).alpha, 15.0 / 0.5);  // design-notes: alpha = 15/d for cubic II
+  c.type = LatticeType::kBcc;
+  EXPECT_NEAR(lattice_constants(c).alpha, 10.0 / (2.0 * c.d / std::sqrt(3.0)),
+              1e-12 * lattice_constants(c).alpha);
+}
+
+// Cauchy-Born on the lattice as built: a uniform strain (every component non-zero) applied to a block, the
+// local strain and the bond forces of the code, and the virial stress of every interior particle (all its
+// bonds present) against the isotropic Hooke's law sigma = lambda tr(eps) I + 2 mu eps of the input E, nu.
+// The stress is exact up to rounding (sums of 14-18 bond terms): 1e-9 of the largest stress component.
+TEST(Lattice, UniformStrainGivesTheIsotropicStress) {
+  const double E = 1e9;
+  const Sym3 eps{1e-4, -2e-4, 3e-4, 0.5e-4, -1.5e-4, 0.7e-4};
+  for (auto type : {LatticeType::kCubic2, LatticeType::kBcc}) {
+    for (double nu : {0.0, 0.1, 0.2, 0.25, 0.3, 0.4}) {
+      Model m = testing::make_block({3, 3, 3}, 0.25, E, nu, 2450, type);
+      auto& p = m.particles;
+      for (std::size_t i = 0; i < p.x0.size(); ++i) p.u[i] = eps * p.x0[i];
+      compute_strain(p, m.bonds);
+      const auto stress =
+          virial_to_stress(p, continuum_virial(p, m.bonds, m.continuum_laws<ElastoBrittle>()));
+      const double lambda = E * nu / ((1 + nu) * (1 - 2 * nu)), mu = E / (2 * (1 + nu));
+      const Mat3 expected = lambda * eps.trace() * Mat3::Identity() + 2 * mu * eps.matrix();
+      const int full = type == LatticeType::kCubic2 ? 18 : 14;
+      const auto counts = testing::bond_counts(m);
+      int interior = 0;
+      double worst = 0;
+      for (std::size_t i = 0; i < p.x0.size(); ++i) {
+        if (counts[i] != full) continue;
+        ++interior;
+        worst = std::max(worst, (stress[i].matrix() - expected).cwiseAbs().maxCoeff());
+      }
+      EXPECT_GT(interior, 100) << to_string(type);
+      EXPECT_LT(worst, 1e-9 * expected.cwiseAbs().maxCoeff()) << to_string(type) << " nu = " << nu;
+    }
+  }
 }
 
 TEST(Lattice, BccBondsNearestAndSecondNeighbours) {

@@ -18,17 +18,33 @@ LatticeConstants cubic2_constants(double d, double gap) {
 std::vector<Sublattice> cubic2_sublattices(double d) {
   return {{d, 0.5 * d}};
 }
+double cubic2_weight(double, double) {
+  return 1.0;
+}
 
-// bcc: nearest neighbours touch (distance d), lattice constant a = 2d/sqrt(3); bcc II bonds the 8 nearest (d)
-// and the 6 second neighbours (a). Two particles per cubic cell.
+// bcc: nearest neighbours touch (distance d), lattice constant a = 2d/sqrt(3); bcc II bonds the 8 nearest (d,
+// along <111>) and the 6 second neighbours (a, along <100>). Two particles per cubic cell, V = a^3 / 2.
+//
+// Under a uniform strain, bond springs kn1, ks1 on the nearest and kn2, ks2 on the second neighbours give
+// (Cauchy-Born, bonds counted once: 4 along <111>, 3 along <100>)
+//   C11 = (2/a) ((kn1 + 2 ks1)/3 + kn2),  C12 = (2/a) (kn1 - ks1)/3,  C44 = (2/a) ((kn1 + ks1/2)/3 + ks2/2),
+// isotropic (C11 - C12 = 2 C44) only if kn2 - ks2 = (2/3)(kn1 - ks1). One spring pair on all bonds is
+// isotropic only for kn = ks (nu = 0); with the second neighbours' springs w = 2/3 of the nearest ones it is
+// isotropic for every nu, and then C12 = alpha (kn1 - ks1)/15, C44 = alpha (2 kn1 + 3 ks1)/30 with
+// alpha = sum w l^2 / V = (4 d^2 + 3 (2/3) a^2) / (a^3 / 2) = 10 / a: the cubic II formula of Eqs. 26-28.
+constexpr double kBccSecondWeight = 2.0 / 3.0;
 LatticeConstants bcc_constants(double d, double gap) {
   const double a = 2.0 * d / std::sqrt(3.0);
-  const double alpha = (4.0 * d * d + 3.0 * a * a) / (0.5 * a * a * a);
+  const double alpha = (4.0 * d * d + 3.0 * kBccSecondWeight * a * a) / (0.5 * a * a * a);
   return {alpha, 0.5 * a * a * a, a * a, 0.25 * d, d * (1.0 + gap)};
 }
 std::vector<Sublattice> bcc_sublattices(double d) {
   const double a = 2.0 * d / std::sqrt(3.0);
   return {{a, 0.25 * a}, {a, 0.75 * a}};
+}
+// Nearest neighbours at d, second at a = 1.155 d: a bond longer than the midpoint is a second neighbour.
+double bcc_weight(double l, double d) {
+  return l > 0.5 * (1.0 + 2.0 / std::sqrt(3.0)) * d ? kBccSecondWeight : 1.0;
 }
 
 }  // namespace
@@ -37,10 +53,11 @@ const std::vector<LatticeKind>& lattice_kinds() {
   static const std::vector<LatticeKind> kinds{
       {LatticeType::kCubic2, "cubic2",
        "simple cubic grid of spacing d, bonds to the 6 face and 12 edge neighbours (gap < 0.5 d)",
-       cubic2_constants, cubic2_sublattices},
+       cubic2_constants, cubic2_sublattices, cubic2_weight},
       {LatticeType::kBcc, "bcc",
-       "body-centred cubic, nearest neighbours at distance d, bonds to the 8 nearest and 6 second neighbours",
-       bcc_constants, bcc_sublattices}};
+       "body-centred cubic, nearest neighbours at distance d, bonds to the 8 nearest and 6 second neighbours "
+       "(their springs 2/3 of the nearest ones': isotropic)",
+       bcc_constants, bcc_sublattices, bcc_weight}};
   return kinds;
 }
 
@@ -53,6 +70,10 @@ const LatticeKind& lattice_kind(LatticeType t) {
 
 LatticeConstants lattice_constants(const LatticeSpec& s) {
   return lattice_kind(s.type).constants(s.d, s.gap_threshold);
+}
+
+double spring_weight(const LatticeSpec& s, double l) {
+  return lattice_kind(s.type).spring_weight(l, s.d);
 }
 
 std::string to_string(LatticeType t) {

@@ -22,10 +22,11 @@ struct LatticeSpec {
 
 // Lattice constants derived from the type and the particle size.
 struct LatticeConstants {
-  double alpha;        // sum l^2 / V over bonds counted once (Eq. 28), per unit volume of bulk lattice
-  double volume;       // volume per particle
-  double face_area;    // area per particle on a face layer normal to an axis
-  double face_layer;   // thickness within which particles count as on a face
+  double alpha;       // sum w l^2 / V over bonds counted once (Eq. 28), per unit volume of bulk lattice, each
+                      // bond weighted by the factor w on its springs (LatticeKind::spring_weight)
+  double volume;      // volume per particle
+  double face_area;   // area per particle on a face layer normal to an axis
+  double face_layer;  // thickness within which particles count as on a face
   double bond_radius;  // centre distance below which two particles bond
 };
 
@@ -41,6 +42,10 @@ struct LatticeKind {
   std::string_view doc;   // one line for the docs
   LatticeConstants (*constants)(double d, double gap_threshold);
   std::vector<Sublattice> (*sublattices)(double d);  // all of the same spacing
+  // The factor w on kn and ks (those of Eq. 26-28 with the lattice's alpha) of a bond of reference length l:
+  // the weights that make the lattice isotropic under uniform strain (1 for every cubic II bond; bcc: 1 for
+  // the nearest neighbours, 2/3 for the second ones, docs/CONVENTIONS.md "Lattices").
+  double (*spring_weight)(double l, double d);
 };
 
 // Every lattice type, in LatticeType order.
@@ -48,6 +53,8 @@ const std::vector<LatticeKind>& lattice_kinds();
 const LatticeKind& lattice_kind(LatticeType t);
 
 LatticeConstants lattice_constants(const LatticeSpec& spec);
+// LatticeKind::spring_weight of the spec's type for a bond of reference length l.
+double spring_weight(const LatticeSpec& spec, double l);
 std::string to_string(LatticeType t);
 
 // A half-space (x - point) . normal <= 0; the normal points out of the body.

@@ -1,5 +1,6 @@
-// Spring stiffness from E and nu (Eqs. 26-28 with the convention of docs/CONVENTIONS.md: alpha = sum l^2 / V
-// with each bond counted once, per-bond energy 1/2 kn un^2 + 1/2 ks |us|^2).
+// Spring stiffness from E and nu (Eqs. 26-28 with the convention of docs/CONVENTIONS.md: alpha = sum w l^2 /
+// V with each bond counted once and weighted by its lattice's spring weight w, per-bond energy 1/2 kn un^2 +
+// 1/2 ks |us|^2).
 #pragma once
 
 namespace dlsm {
@@ -8,6 +9,11 @@ struct SpringStiffness {
   double kn;
   double ks;
 };
+
+// Both springs scaled by w (a lattice's weight of a bond family, LatticeKind::spring_weight).
+inline SpringStiffness operator*(double w, const SpringStiffness& k) {
+  return {w * k.kn, w * k.ks};
+}
 
 // kn = 3E / (alpha (1 - 2 nu)),  ks = 3 (1 - 4 nu) E / (alpha (1 + nu)(1 - 2 nu)).
 inline SpringStiffness spring_stiffness(double E, double nu, double alpha) {

@@ -35,8 +35,9 @@ void Model::update_materials() {
     for (std::size_t k = 0; k < table.size(); ++k) {
       const auto& a = materials[static_cast<std::size_t>(law_pairs[k].first)];
       const auto& b = materials[static_cast<std::size_t>(law_pairs[k].second)];
-      table[k] = Law::between(spring_stiffness(a.E, a.nu, constants.alpha), std::get<P>(a.law),
-                              spring_stiffness(b.E, b.nu, constants.alpha), std::get<P>(b.law));
+      const double w = law_pairs[k].weight;
+      table[k] = Law::between(w * spring_stiffness(a.E, a.nu, constants.alpha), std::get<P>(a.law),
+                              w * spring_stiffness(b.E, b.nu, constants.alpha), std::get<P>(b.law));
     }
   });
   auto& p = particles;
@@ -289,23 +290,25 @@ void fill_particles(Model& m, std::vector<Vec3>& x0, std::vector<std::uint16_t>&
   }
 }
 
-// One continuum law per pair of materials the bonds join (law index of every bond, Model::law_pairs).
+// One continuum law per pair of materials the bonds join and spring weight of the lattice (law index of every
+// bond, Model::law_pairs).
 void assign_material_pairs(Model& m) {
   const auto& p = m.particles;
-  std::map<std::pair<int, int>, std::uint8_t> law_of;
+  std::map<LawPair, std::uint8_t> law_of;
   for (std::size_t e = 0; e < m.bonds.size(); ++e) {
     int a = m.bodies[p.body[static_cast<std::size_t>(m.bonds.i[e])]].material;
     int c = m.bodies[p.body[static_cast<std::size_t>(m.bonds.j[e])]].material;
     if (a > c) std::swap(a, c);
-    auto it = law_of.find({a, c});
+    const LawPair key{a, c, spring_weight(m.lattice, m.bonds.directions[m.bonds.dir[e]].l)};
+    auto it = law_of.find(key);
     if (it == law_of.end()) {
       if (law_of.size() >= 255)
         throw InputError(fmt::format(
-            "the bodies bond {} or more pairs of materials (a pair for each two materials in contact); "
-            "expected at most 254 (use fewer materials)",
+            "the bodies bond {} or more pairs of materials (a pair for each two materials in contact, two "
+            "for a bcc lattice: nearest and second neighbours); expected at most 254 (use fewer materials)",
             law_of.size() + 1));
-      it = law_of.emplace(std::make_pair(a, c), static_cast<std::uint8_t>(m.law_pairs.size())).first;
-      m.law_pairs.emplace_back(a, c);
+      it = law_of.emplace(key, static_cast<std::uint8_t>(m.law_pairs.size())).first;
+      m.law_pairs.push_back(key);
     }
     m.bonds.law[e] = it->second;
   }

@@ -36,9 +36,17 @@ struct Body {
   Vec3 lo = Vec3::Zero(), hi = Vec3::Zero();  // bounding box of its particle centres
 };
 
-// The continuum law values of a model, one per material pair present in the bonds, of the one law every
-// material uses: std::variant<std::vector<L>...> over ContinuumLaws. Loops over the bonds visit it once
-// (outside the bond loop) and run instantiated for that law.
+// A continuum law of a model: the bonds between materials a <= b whose springs carry the lattice's weight w
+// (LatticeKind::spring_weight: 1, or 2/3 for the second neighbours of bcc).
+struct LawPair {
+  int first = 0, second = 0;
+  double weight = 1.0;
+  auto operator<=>(const LawPair&) const = default;
+};
+
+// The continuum law values of a model, one per material pair (and spring weight) present in the bonds, of the
+// one law every material uses: std::variant<std::vector<L>...> over ContinuumLaws. Loops over the bonds visit
+// it once (outside the bond loop) and run instantiated for that law.
 using ContinuumLawTable = ContinuumLaws::Variant<std::vector>;
 
 struct Model {
@@ -48,10 +56,10 @@ struct Model {
   std::vector<Body> bodies;
   Particles particles;
   ContinuumBonds bonds;
-  ContinuumLawTable laws;                      // indexed by ContinuumBonds::law
-  std::vector<std::pair<int, int>> law_pairs;  // (material a <= material b) of each law
-  Vec3 lo, hi;                                 // bounding box of all particle centres
-  Vec3 box_lo, box_hi;                         // bounding box of the bodies' shapes
+  ContinuumLawTable laws;          // indexed by ContinuumBonds::law
+  std::vector<LawPair> law_pairs;  // (material a <= material b, spring weight) of each law
+  Vec3 lo, hi;                     // bounding box of all particle centres
+  Vec3 box_lo, box_hi;             // bounding box of the bodies' shapes
 
   std::vector<Joint> joints;
   JointGroups joint_groups;  // the joint bonds, one group per joint law
