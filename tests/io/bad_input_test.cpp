@@ -101,6 +101,16 @@ INSTANTIATE_TEST_SUITE_P(
               replace(V, "E = 1.0e9\n", ""),
               "",
               {"missing key 'materials.rock.E'", "Young's modulus"}},
+        // A gap threshold that bonds fewer or more than the lattice's two nearest shells (cubic II: 0.4142 to
+        // 0.7321; bcc: 0.1547 to 0.6330) would give springs of another E and nu.
+        Probe{"gap_threshold_one_shell",
+              replace(V, "particle_size = 1.0", "particle_size = 1.0\ngap_threshold = 0.3"),
+              "",
+              {"lattice.gap_threshold = 0.3", "(0.4142, 0.7321)", "\"cubic2\""}},
+        Probe{"gap_threshold_three_shells_bcc",
+              replace(V, "type = \"cubic2\"\nparticle_size = 1.0", "type = \"bcc\"\nparticle_size = 1.0\ngap_threshold = 0.7"),
+              "",
+              {"lattice.gap_threshold = 0.7", "(0.1547, 0.6330)", "\"bcc\""}},
         Probe{"missing_stages", V.substr(0, V.find("[[stages]]")), "", {"missing key 'stages'"}},
         Probe{"wrong_type",
               replace(V, "E = 1.0e9", "E = \"stiff\""),

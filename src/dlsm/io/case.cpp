@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
@@ -402,6 +403,28 @@ Surfaces read_joint_geometry(TableReader& r, const std::string& name, Vec3 lo, V
   return out;
 }
 
+// The gaps (centre distance / d - 1) of the second and third neighbour shells of the lattice: a threshold
+// between them bonds exactly the first two shells. From the lattice's own points around one particle.
+std::pair<double, double> bonded_gap_range(const LatticeSpec& spec) {
+  LatticeSpec unit = spec;
+  unit.d = 1.0;
+  const auto pts = lattice_points(unit, Vec3::Zero(), {{Vec3::Zero(), Vec3::Constant(4.0)}});
+  const Vec3 centre = Vec3::Constant(2.0);
+  Vec3 x0 = pts.front();
+  for (const auto& x : pts)
+    if ((x - centre).norm() < (x0 - centre).norm()) x0 = x;
+  std::vector<double> shells;
+  for (const auto& x : pts) {
+    const double r = (x - x0).norm();
+    if (r < 1e-9) continue;
+    if (std::none_of(shells.begin(), shells.end(), [&](double s) { return std::abs(s - r) < 1e-9; }))
+      shells.push_back(r);
+  }
+  std::sort(shells.begin(), shells.end());
+  DLSM_CHECK(shells.size() >= 3 && std::abs(shells[0] - 1.0) < 1e-9, "lattice without three shells");
+  return {shells[1] - 1.0, shells[2] - 1.0};
+}
+
 void read_lattice(TableReader& root, CaseSpec& c) {
   auto lat = root.table("lattice");
   std::vector<std::string> names;
@@ -415,6 +438,15 @@ void read_lattice(TableReader& root, CaseSpec& c) {
   c.lattice.d = lat.number("particle_size", size_check, "particle size d in m");
   c.lattice.gap_threshold = lat.number_or("gap_threshold", 0.5, in_range(0.0, 1.0, true, true),
                                           "bond gap threshold as a fraction of d");
+  // The spring constants (alpha, the bcc weights) are those of the two nearest neighbour shells: a threshold
+  // that bonds fewer or more shells would give a lattice of another E and nu, not isotropic.
+  const auto [lo, hi] = bonded_gap_range(c.lattice);
+  if (!(c.lattice.gap_threshold > lo && c.lattice.gap_threshold < hi))
+    lat.fail("gap_threshold",
+             fmt::format("a number in ({:.4f}, {:.4f}) for lattice.type = \"{}\": the lattice's spring "
+                         "constants are those of its first two neighbour shells (at {:.4f} d and {:.4f} d), "
+                         "which bond when the gap is below the threshold; the third shell (at {:.4f} d) must not",
+                         lo, hi, type, 1.0, 1.0 + lo, 1.0 + hi));
   lat.finish();
 }
 
