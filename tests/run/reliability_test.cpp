@@ -35,12 +35,6 @@ namespace fs = std::filesystem;
 
 const std::string kSliding = std::string(DLSM_SOURCE_DIR) + "/tests/data/restart_sliding.toml";
 
-std::string write_case(const fs::path& dir, const std::string& name, const std::string& text) {
-  const auto file = dir / name;
-  std::ofstream(file) << text;
-  return file.string();
-}
-
 // A 1 m cube of 10 x 10 x 10 particles under gravity on a fixed base (about 1000 steps).
 const char* kCube = R"([lattice]
 particle_size = 0.1

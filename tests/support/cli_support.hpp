@@ -30,6 +30,14 @@ inline std::string read_file(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// Writes a case file (text) as dir/name and returns its path.
+inline std::string write_case(const std::filesystem::path& dir, const std::string& name,
+                              const std::string& text) {
+  const auto file = dir / name;
+  std::ofstream(file) << text;
+  return file.string();
+}
+
 inline std::filesystem::path temp_dir(const std::string& name) {
   auto d = std::filesystem::temp_directory_path() / ("dlsm_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
@@ -41,6 +49,15 @@ inline std::filesystem::path temp_dir(const std::string& name) {
 inline CliResult run_dlsm(const std::string& args, const std::filesystem::path& log) {
   const std::string cmd = std::string(DLSM_BINARY) + " " + args + " > '" + log.string() + "' 2>&1";
   const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_file(log);
+  return r;
+}
+
+// Runs a shell command (not dlsm), stdout and stderr to log.
+inline CliResult run_command(const std::string& cmd, const std::filesystem::path& log) {
+  const int status = std::system((cmd + " > '" + log.string() + "' 2>&1").c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.output = read_file(log);
@@ -85,6 +102,19 @@ inline std::string example(const std::string& rel) {
 
 inline nlohmann::json summary(const std::filesystem::path& out) {
   return nlohmann::json::parse(read_file(out / "summary.json"));
+}
+
+// Two runs ended in the same state, bitwise: histories, broken bonds, the frame series, the state digest
+// (every particle's and bond's state), monitors and global values.
+inline void expect_same_run(const std::filesystem::path& a, const std::filesystem::path& b) {
+  EXPECT_EQ(read_file(a / "history.csv"), read_file(b / "history.csv"));
+  EXPECT_EQ(read_file(a / "broken_bonds.csv"), read_file(b / "broken_bonds.csv"));
+  EXPECT_EQ(read_file(a / "particles.pvd"), read_file(b / "particles.pvd"));
+  const auto sa = summary(a), sb = summary(b);
+  EXPECT_EQ(sa["state_digest"], sb["state_digest"]);
+  EXPECT_EQ(sa["monitors"].dump(), sb["monitors"].dump());
+  EXPECT_EQ(sa["global"].dump(), sb["global"].dump());
+  EXPECT_EQ(sa["steps"], sb["steps"]);
 }
 
 // A number of a toml view (e.g. of resolved.toml); a missing one fails the test and reads NaN.

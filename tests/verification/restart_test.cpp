@@ -28,17 +28,6 @@ const Probe kJointed{std::string(DLSM_SOURCE_DIR) + "/tests/data/restart_sliding
 // displacements, so the checkpoint's state is all it needs.
 const Probe kJointedLarge{kJointed.file, "--set solver.kinematics=large", 400};
 
-void expect_same_run(const std::filesystem::path& a, const std::filesystem::path& b) {
-  EXPECT_EQ(read_file(a / "history.csv"), read_file(b / "history.csv"));
-  EXPECT_EQ(read_file(a / "broken_bonds.csv"), read_file(b / "broken_bonds.csv"));
-  EXPECT_EQ(read_file(a / "particles.pvd"), read_file(b / "particles.pvd"));
-  const auto sa = summary(a), sb = summary(b);
-  EXPECT_EQ(sa["state_digest"], sb["state_digest"]);
-  EXPECT_EQ(sa["monitors"].dump(), sb["monitors"].dump());
-  EXPECT_EQ(sa["global"].dump(), sb["global"].dump());
-  EXPECT_EQ(sa["steps"], sb["steps"]);
-}
-
 TEST(Restart, StopHalfwayAndResumeIsBitwiseIdentical) {
   for (const Probe* p : {&kIntact, &kJointed, &kJointedLarge}) {
     for (int threads : {1, 2}) {

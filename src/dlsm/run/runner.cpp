@@ -147,6 +147,8 @@ class Run {
   void end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd end, double ratio);
   bool stalled(const StageSpec& st, long long k, double ratio);
   std::string instability_hint() const;
+  // Recomputes the time step after a stage changed materials or joints (unless solver.time_step sets it).
+  void update_time_step(const StageSpec& st);
   void halt(RunStatus status, std::string message);
   nlohmann::json summary() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
@@ -268,6 +270,9 @@ RunResult Run::execute() {
       break;
     }
     apply_stage_changes(model_, st);
+    // New stiffnesses or densities give a new stable time step (the same on a resumed run: its stages'
+    // changes are applied again in this loop).
+    if (!st.material_changes.empty() || !st.joint_changes.empty()) update_time_step(st);
     if (si < first_stage_) {
       stages_json_.push_back({{"name", st.name}, {"end", "before resume"}});
       continue;
@@ -382,6 +387,15 @@ bool Run::step_once(std::size_t si, long long& k, const StagePlan& plan, StageEn
   return true;
 }
 
+void Run::update_time_step(const StageSpec& st) {
+  const TimeStep t = choose_time_step(model_, c_);
+  if (t.dt != ts_.dt)
+    log::info("stage '{}': time step {:.4g} s (was {:.4g} s) for the changed materials or joints", st.name,
+              t.dt, ts_.dt);
+  ts_ = t;
+  solver_.set_dt(t.dt);
+}
+
 // What to change after an instability: the time step the case set, or the safety factor of the automatic one.
 std::string Run::instability_hint() const {
   const double estimate = ts_.stable / c_.safety_factor;
@@ -424,6 +438,7 @@ void Run::end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd
        {"steps", k},
        {"end", result_.status == RunStatus::kCompleted ? to_string(end) : to_string(result_.status)},
        {"time", solver_.time()},
+       {"time_step", ts_.dt},
        {"unbalanced_ratio", last_.unbalanced_ratio}});
 }
 
