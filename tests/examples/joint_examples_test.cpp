@@ -58,7 +58,9 @@ TEST(ExampleJointedBlock, TopDisplacementMatchesEq44AndCutAreaAddsUp) {
     const double represented = toml_number(jt["represented_area"]),
                  in_model = toml_number(jt["area_in_model"]);
     EXPECT_GT(in_model, 0.0);
-    EXPECT_NEAR(represented / in_model, 1.0, 0.01)
+    // A^D = S / n^TC per triangle (Eq. 23) adds up to the triangles' area: 1 - 3.5e-14 measured at d = 0.5 m
+    // (1 920 bonds); bound 1e-12, the rounding of the sum.
+    EXPECT_NEAR(represented / in_model, 1.0, 1e-12)
         << "represented " << represented << ", in model " << in_model;
     EXPECT_EQ(jt["triangles_without_bonds"].value<std::int64_t>().value_or(-1), 0);
     std::filesystem::remove_all(dir);
@@ -173,11 +175,15 @@ void block_stays_at_rest(const std::string& extra) {
       max_slide, s.max_abs_u_total, d);
   ASSERT_GT(s.t.size(), 10u);
   EXPECT_GE(s.t.back(), 1.0);
-  EXPECT_LT(max_slide, 0.01 * d);
-  EXPECT_LT(s.max_abs_u_total, 0.01 * d);
-  // The block's joint is its footprint: the cut bonds represent exactly that area.
+  // After the release the bonds that slip as the friction drops from 89 to 50 deg move the block by
+  // 6.1e-9 m (small kinematics) and 7.6e-9 m (large); a block that slid would move millimetres in the 1 s.
+  // Bound 1e-7 m. Over the whole run it settles on its joint springs and shortens under its own weight,
+  // rho g h (1/kn^J + h / (2E)) = 4.2e-5 m for its 10 m: 2.8e-5 m measured; bound 1e-4 m.
+  EXPECT_LT(max_slide, 1e-7);
+  EXPECT_LT(s.max_abs_u_total, 1e-4);
+  // The block's joint is its footprint: the cut bonds represent exactly that area (rounding: 1e-12).
   const auto jt = in["derived"]["joints"]["base"];
-  EXPECT_NEAR(toml_number(jt["represented_area"]) / toml_number(jt["area_in_model"]), 1.0, 0.01);
+  EXPECT_NEAR(toml_number(jt["represented_area"]) / toml_number(jt["area_in_model"]), 1.0, 1e-12);
   std::filesystem::remove_all(dir);
 }
 

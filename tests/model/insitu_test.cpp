@@ -82,10 +82,19 @@ TEST(InSitu, InteriorCarriesTheInputStressInEquilibrium) {
         "Pa\n",
         joint, ratio0, ratio, counted, worst);
     ASSERT_GT(counted, 100);
-    EXPECT_LT(worst, 0.01 * 3e6) << "joint " << joint;  // 1 % of the largest input component
-    EXPECT_LT(ratio, 1e-3) << "joint " << joint;
     if (!joint) {
-      EXPECT_LT(ratio0, 1e-9);  // intact: the pre-strained lattice is in equilibrium from the first step
+      // Intact: the pre-strained lattice is in equilibrium from the first step and carries the input stress
+      // to the rounding of its sums (18 bond terms of up to 3e6 Pa, each good to 1e-16): measured 1.4e-9 Pa,
+      // ratios 2e-17. Bounds: 1e-13 of the largest component (3e-7 Pa), ratios 1e-14.
+      EXPECT_LT(worst, 1e-13 * 3e6);
+      EXPECT_LT(ratio0, 1e-14);
+      EXPECT_LT(ratio, 1e-14);
+    } else {
+      // With the joint, the particles next to it relax at the start (above); beyond three particle sizes the
+      // disturbance is 0.8 % of the largest component (2.4e4 Pa measured): 1 %. After 600 steps of local
+      // damping it has died out: ratio 5.7e-13 measured (from 1.1e-2 at the start), bound 1e-11.
+      EXPECT_LT(worst, 0.01 * 3e6);
+      EXPECT_LT(ratio, 1e-11);
     }
   }
 }
@@ -130,7 +139,9 @@ TEST(InSitu, StressVaryingWithDepthBalancesGravity) {
   }
   std::printf("depth-varying: worst sigma_zz error %.3e of the stress at the bottom; ratio %.2e\n", worst,
               solver.metrics().unbalanced_ratio);
-  EXPECT_LT(worst, 0.01);
+  // The gradient's pre-strain balances the weight exactly: the error is the rounding of the virial sums,
+  // 2.3e-16 of the stress at the bottom measured; bound 1e-12.
+  EXPECT_LT(worst, 1e-12);
 }
 
 }  // namespace
