@@ -272,7 +272,9 @@ TEST(LatticeArea, HorizontalPlaneBetweenLayers) {
   // Between two layers: 100 vertical bonds and 2 x 90 + 2 x 90 diagonal ones.
   EXPECT_EQ(a.cut, 460u);
   EXPECT_NEAR(a.inside, 100.0, 1e-9);
-  EXPECT_LT(a.rel_error, 0.01);
+  // Eq. 23 distributes each triangle's area over its bonds: exact but for the rounding of the sums
+  // (8.2e-15 measured): 1e-12.
+  EXPECT_LT(a.rel_error, 1e-12);
   RecordProperty("rel_error", sci(a.rel_error));
 }
 
@@ -299,11 +301,11 @@ TEST(LatticeArea, InclinedPlaneThroughTheCentre) {
   const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
   const auto tris = plane_in_box(40, 130, 0.5 * hi, lo, hi);
   const AreaCheck a = check_area(l, tris, lo, hi);
-  EXPECT_LT(a.rel_error, 0.01);
+  EXPECT_LT(a.rel_error, 1e-12);  // rounding only: 5.4e-15 measured
   RecordProperty("rel_error", sci(a.rel_error));
   // A mesh refined to edges <= 3 d still has a bond in every triangle.
   const AreaCheck f = check_area(l, refine(tris, 3.0), lo, hi);
-  EXPECT_LT(f.rel_error, 0.01);
+  EXPECT_LT(f.rel_error, 1e-12);  // 1.7e-15 measured
   EXPECT_EQ(f.cut, a.cut);
   RecordProperty("rel_error_refined_3d", sci(f.rel_error));
 }
@@ -337,7 +339,7 @@ TEST(LatticeArea, DiscInsideTheLattice) {
   const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(n);
   const auto tris = disc(60, 220, Vec3(6.1, 5.9, 6.2), 4.0, lo, hi);
   const AreaCheck a = check_area(l, tris, lo, hi);
-  EXPECT_LT(a.rel_error, 0.01);
+  EXPECT_LT(a.rel_error, 1e-12);  // rounding only: 1.4e-16 measured
   RecordProperty("rel_error", sci(a.rel_error));
 }
 
