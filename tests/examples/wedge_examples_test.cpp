@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "support/cli_support.hpp"
 #include "dlsm/analysis/wedge.hpp"
+#include "support/cli_support.hpp"
 
 namespace dlsm {
 namespace {
@@ -42,7 +42,6 @@ SweepOutcome sweep(const std::string& case_rel, const std::string& args, const s
   return o;
 }
 
-
 // 3.3: Hoek & Bray wedge of planes 40/130 and 60/220 under vertical gravity. At d = 0.2 m (1000 particles,
 // 24 in the wedge) the bracket 32:35 is bisected to 0.375 deg (3 runs after its two ends).
 // Tolerance: the paper's own error, 1.92 % of the analytic angle (0.64 deg). The bisection returns the final
@@ -52,7 +51,7 @@ SweepOutcome sweep(const std::string& case_rel, const std::string& args, const s
 // lattice errors are the rotation of the discrete wedge on its springs (which spreads the mobilised friction
 // over the bonds) and the velocity criterion (in the release with viscous damping c = 50 1/s an unstable
 // wedge slides at its terminal velocity, 1e-4 m/s about 0.02 deg below the critical angle). Measured at
-// d = 0.2 m: 33.3 deg unstable, 33.6 stable (docs/VERIFICATION.md).
+// d = 0.2 m: 33.125 deg unstable, 33.5 stable (the bisection's grid is 32 + k 0.375; docs/VERIFICATION.md).
 TEST(WedgeExamples, SlopeWedgeCriticalAngleOnACoarseLattice) {
   const auto dir = temp_dir("wedge33");
   // The monitor leaves out the wedge's outer layer on the slope face and the crest (examples/wedge_slope):
@@ -85,8 +84,8 @@ TEST(WedgeExamples, SlopeWedgeCriticalAngleOnACoarseLattice) {
 // lattice error here is larger than for 3.3: the joint bonds' in-situ forces (five times the weight) do not
 // balance exactly on the discrete wedge (bonds near the pyramid's edges that join two rock particles take a
 // share of a face's area), and the wedge settles with a small rotation that spreads the mobilised friction
-// over the bonds, so some slip before the face average reaches its limit. Measured at d = 0.2 m: 35.15 deg
-// unstable, 35.3 stable (+2.2 to +2.6 %); at d = 0.1 m see docs/VERIFICATION.md.
+// over the bonds, so some slip before the face average reaches its limit. Measured at d = 0.2 m: 35.2 deg
+// unstable, 35.3 stable (+2.3 to +2.6 %; the grid is 33 + k 0.1); at d = 0.1 m see docs/VERIFICATION.md.
 TEST(WedgeExamples, RoofWedgeCriticalAngleOnACoarseLattice) {
   const auto dir = temp_dir("wedge34");
   // The monitor leaves out the wedge's base layer (z = 0.1 at d = 0.2).

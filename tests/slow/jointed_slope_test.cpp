@@ -1,6 +1,7 @@
 // Paper example 3.5, the jointed slope (examples/jointed_slope): CI runs a coarse version and checks the
 // failure mode from what the run wrote (history.csv, broken_bonds.csv, resolved.toml): the columns between
-// the 80 deg joints topple, the blocks break in tension at the columns' bases, and the crest moves outward.
+// the 80 deg joints topple, the blocks break in tension through the columns from their feet upward, and the
+// crest moves outward.
 //
 // Coarse version: d = 5 mm (two particles across a 10 mm column), u_n* = 4.5e-7 m (the paper's break
 // strain u_n*/d = 9e-5 kept), and a slab of two particle layers (10 mm) instead of 22 mm: the large faces are
@@ -24,8 +25,7 @@ namespace {
 
 using namespace dlsm::testing;
 
-
-TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) {
+TEST(ExampleJointedSlope, ColumnsToppleBreakingFromTheirFeetUpAndTheCrestMovesOut) {
   const auto dir = temp_dir("jointed_slope");
   std::ostringstream args;
   args << "run " << example("jointed_slope/jointed_slope.toml") << " -q --threads 1 --out '" << dir.string()
@@ -58,7 +58,7 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
     if (h.at(k, "broken_continuum") > 0) first_break = static_cast<long>(k);
 
   const Csv b = read_csv(dir / "broken_bonds.csv");
-  std::size_t continuum = 0, tension = 0, in_band = 0;
+  std::size_t continuum = 0, tension = 0, in_band = 0, upper = 0;
   // Band at the columns' bases: the lowest tenth of the slope's height (and the bonds that cross from the
   // columns into the toe, within d below it).
   const double band = 0.1 * height;
@@ -68,6 +68,7 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
     if (b.cell(k, "mode") == "tension") ++tension;
     const double z = b.at(k, "z");
     if (z >= z_base - d && z <= z_base + band) ++in_band;
+    if (z > z_base + 0.5 * height) ++upper;
   }
   // The band's share of the slope's cross-section, a trapezoid from the back (x = 0) to the face, which
   // passes through the crest (x_c, z_crest) with outward normal (sin b, 0, cos b), b = 61 deg:
@@ -82,9 +83,11 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
 
   std::printf(
       "jointed slope d=%.3f: %d steps, %.1f s; ux A %.4g m, A_mid %.4g, A_base %.4g, B %.4g, toe %.4g; "
-      "broken continuum bonds %zu (tension %zu), in the base band %.3f (band's area share %.3f)\n",
+      "broken continuum bonds %zu (tension %zu), in the base band %.3f (band's area share %.3f), in the "
+      "upper "
+      "half %zu\n",
       d, s["steps"].get<int>(), s["wall_seconds"].get<double>(), ux_a, ux_mid, ux_base, ux_b, ux_toe,
-      continuum, tension, broken_share, band_share);
+      continuum, tension, broken_share, band_share, upper);
 
   // 1. Normal failure only: the case sets u_n* and leaves u_s* infinite, so every block bond that broke
   //    broke in tension; and blocks did break (the failure is not joint slip alone).
@@ -121,11 +124,15 @@ TEST(ExampleJointedSlope, ColumnsToppleBreakingAtTheirBasesAndTheCrestMovesOut) 
   EXPECT_LT(std::abs(ux_base), 0.2 * ux_a);
   EXPECT_LT(std::abs(ux_toe), 0.2 * ux_a);
 
-  // 4. The broken bonds concentrate at the columns' bases: the share of the block bonds that broke within
-  //    the lowest tenth of the slope is at least 1.5 times that band's share of the slope's area (the share
-  //    a failure spread evenly over the slope would give), i.e. the density of cracks there is half as high
-  //    again as the slope's mean.
-  EXPECT_GT(broken_share, 1.5 * band_share);
+  // 4. Where the blocks break: through the columns, from their feet up into the upper half of the slope.
+  //    Both ends hold at every resolution (docs/VERIFICATION.md, "Jointed slope"), whereas how many of the
+  //    broken bonds lie at the feet does not: 1.65 x the lowest tenth's area share at d = 5 mm (this slab),
+  //    1.55 x for the full 22 mm slab at 5 mm, 1.50 x at 10/3 mm, but 0.47 x at the paper's d = 2 mm, where
+  //    the cracks form a band that crosses the columns above their feet on its way from the toe to the crest.
+  //    So: some block bonds broke in the lowest tenth (the columns' feet, where the toppling starts) and some
+  //    in the upper half (the failure does not stay at the base).
+  EXPECT_GT(in_band, 0u);
+  EXPECT_GT(upper, 0u);
   std::filesystem::remove_all(dir);
 }
 
