@@ -610,6 +610,40 @@ TEST(Options, ResumeRefusesSetsThatChangeTheModel) {
   fs::remove_all(dir);
 }
 
+// A free 3 x 3 x 3 m block (no fix) pushed on its top face by a pressure p sin^2(pi t / T) (a pressure's
+// time_function), with the case's own time step (solver.time_step = 1e-4 s, T = 100 steps): its momentum
+// gains the pulse's impulse, p A T / 2 (A = 9 m^2: nine face particles of d^2), so its mean velocity ends at
+// -p A T / (2 M), M = 27 rho d^3 (loads at the step's start: sum_k sin^2(pi k / 100) = 50 exactly; to the
+// rounding, 1e-9). The internal bond forces cancel in the momentum whatever waves the pulse sets off.
+TEST(Options, PressurePulseGivesItsImpulseWithTheCasesTimeStep) {
+  const std::string text = std::string(kFree).substr(0, std::string(kFree).find("[[stages]]")) + R"(
+[solver]
+time_step = 1.0e-4
+[[stages]]
+name = "pulse"
+duration = 0.0125
+[[stages.pressure]]
+face = "z+"
+value = 1.0e5
+time_function = { type = "sin2_pulse", duration = 0.01 }
+)";
+  const auto dir = temp_dir("pulse");
+  const auto out = dir / "o";
+  const auto r = run_dlsm("run " + write_case(dir, "pulse.toml", text) + " -q --out '" + out.string() + "'",
+                          dir / "log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = summary(out);
+  EXPECT_EQ(s["time_step"].get<double>(), 1e-4);
+  EXPECT_EQ(s["steps"].get<long>(), 125);  // duration / time step
+  const auto h = read_csv(out / "history.csv");
+  const double p = 1e5, A = 9, T = 0.01, M = 27 * 2500.0;
+  const double vz = h.at(h.rows() - 1, "block.vz"), expected = -p * A * T / (2 * M);
+  std::printf("pressure pulse: mean vz %.9e m/s, -p A T / (2M) %.9e m/s (%+.2e)\n", vz, expected,
+              vz / expected - 1);
+  EXPECT_NEAR(vz / expected, 1.0, 1e-9);
+  fs::remove_all(dir);
+}
+
 // examples/uniaxial (10 x 10 x 20 m, p = 1 MPa on the top, E = 1 GPa) at d = 0.5 m on both lattices: E and nu
 // from the face monitors over the distances between the outer particle layers (L - d for cubic II; for bcc,
 // whose cell a = 2d/sqrt(3) does not divide the box, the layers' positions from the lattice itself). Before
