@@ -135,6 +135,33 @@ TEST(Options, TwoMaterialsInSeriesAndAStageThatStiffensThem) {
   fs::remove_all(dir);
 }
 
+// stages.check_every: an until_ratio stage measures its ratio every check_every steps (and at each history
+// row), so with the rows far apart it ends on a multiple of check_every, and no earlier than with a check at
+// every step (the first step whose ratio is below the target).
+TEST(Options, UntilRatioStagesEndOnTheirChecks) {
+  const auto dir = temp_dir("checkevery");
+  const std::string file = write_case(dir, "series.toml", kSeries);
+  long long steps_every[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const int every = k == 0 ? 1 : 7;
+    const auto out = dir / ("o" + std::to_string(every));
+    const auto r = run_dlsm(
+        "run " + file +
+            " -q --set output.history_every=1000000 --set stages.0.check_every=" + std::to_string(every) +
+            " --set stages.1.check_every=" + std::to_string(every) + " --out '" + out.string() + "'",
+        dir / "log");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto s = summary(out);
+    EXPECT_EQ(s["stages"][0]["end"], "until_ratio");
+    steps_every[k] = s["stages"][0]["steps"].get<long long>();
+  }
+  std::printf("until_ratio 1e-9: %lld steps checking every step, %lld checking every 7\n", steps_every[0],
+              steps_every[1]);
+  EXPECT_EQ(steps_every[1] % 7, 0);
+  EXPECT_GE(steps_every[1], steps_every[0]);
+  fs::remove_all(dir);
+}
+
 // A 4 x 4 x 4 m block of rock on a fixed 4 x 4 x 2 m table, joined by a horizontal joint at z = 2 m (area
 // A = 16 m^2); the joint's law and keys and the stages are each test's.
 std::string block_on_table(const std::string& joint, const std::string& stages) {
