@@ -162,6 +162,64 @@ TEST(Options, UntilRatioStagesEndOnTheirChecks) {
   fs::remove_all(dir);
 }
 
+// us_star in a run: a 4 x 4 x 3 m block (d = 1 m) in simple shear, every particle's velocity prescribed,
+// (gamma' z, 0, 0) by layer, so u = gamma' t z e_x exactly and every particle's local strain is the uniform
+// eps_xz = gamma / 2. A bond along n of length l then has u^s = l (eps n - (n.eps n) n): |u^s| = d gamma / 2
+// for the bonds along x, z and the xy and yz diagonals, 0 for those along y and the xz diagonals. So those
+// bonds, and only those, break in shear together, in the first step s whose displacement (gamma' s dt) gives
+// d gamma / 2 >= u_s*; their count follows from the block's dimensions.
+TEST(Options, ContinuumBondsBreakInShearAtUsStar) {
+  std::string text = R"([lattice]
+particle_size = 1.0
+[materials.rock]
+E = 1.0e9
+nu = 0.2
+density = 2500.0
+us_star = 1.0e-5
+[[bodies]]
+name = "block"
+material = "rock"
+box = { min = [0.0, 0.0, 0.0], max = [4.0, 4.0, 3.0] }
+[output]
+history_every = 1
+vtk = false
+[[stages]]
+name = "shear"
+duration = 0.04
+)";
+  const double rate = 1e-3, us_star = 1e-5, d = 1;
+  for (int layer = 0; layer < 3; ++layer) {
+    const double z = 0.5 + layer;
+    text += "[[stages.fix]]\nregion = { min = [-1.0, -1.0, " + std::to_string(z - 0.25) +
+            "], max = [5.0, 5.0, " + std::to_string(z + 0.25) + "] }\ncomponents = \"xyz\"\nvelocity = [" +
+            std::to_string(rate * z) + ", 0.0, 0.0]\n";
+  }
+  const auto dir = temp_dir("usstar");
+  const auto out = dir / "o";
+  const auto r = run_dlsm("run " + write_case(dir, "shear.toml", text) + " -q --out '" + out.string() + "'",
+                          dir / "log");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const double dt = summary(out)["time_step"].get<double>();
+  const long nx = 4, ny = 4, nz = 3;
+  const long expected =
+      (nx - 1) * ny * nz + nx * ny * (nz - 1) + 2 * (nx - 1) * (ny - 1) * nz + 2 * nx * (ny - 1) * (nz - 1);
+  const double first = std::ceil(2 * us_star / (d * rate * dt));
+  const auto b = read_csv(out / "broken_bonds.csv");
+  long shear = 0;
+  for (std::size_t k = 0; k < b.rows(); ++k) {
+    shear += b.cell(k, "mode") == "shear" && b.cell(k, "kind") == "continuum";
+    // The step's strain is that of the displacement at its start, gamma' s dt (ties of the rounding: +-1).
+    EXPECT_NEAR(b.at(k, "step"), first, 1.0) << "row " << k;
+  }
+  std::printf("us_star: %ld bonds broke in shear (expected %ld) at step %.0f (expected %.0f)\n", shear,
+              expected, b.rows() ? b.at(0, "step") : -1.0, first);
+  EXPECT_EQ(shear, expected);
+  EXPECT_EQ(static_cast<long>(b.rows()), expected);
+  EXPECT_EQ(summary(out)["continuum_bonds"].get<long>(),
+            expected + (nx * (ny - 1) * nz + 2 * (nx - 1) * ny * (nz - 1)));
+  fs::remove_all(dir);
+}
+
 // A 4 x 4 x 4 m block of rock on a fixed 4 x 4 x 2 m table, joined by a horizontal joint at z = 2 m (area
 // A = 16 m^2); the joint's law and keys and the stages are each test's.
 std::string block_on_table(const std::string& joint, const std::string& stages) {
