@@ -59,8 +59,28 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(dlsm_warnings INTERFACE -Wno-psabi)
 endif()
 
+# The Python module (python/, pybind11 from Debian's pybind11-dev): on when pybind11 and Python's headers are
+# found; its libraries are then built as position-independent code.
+find_package(Python 3 COMPONENTS Interpreter Development.Module QUIET)
+if(Python_FOUND)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+set(DLSM_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND NOT DLSM_BUILD_FUZZERS)
+  set(DLSM_PYTHON_DEFAULT ON)
+endif()
+option(DLSM_PYTHON "Build the Python module dlsm (python/)" ${DLSM_PYTHON_DEFAULT})
+if(DLSM_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "DLSM_PYTHON needs pybind11 and Python 3 headers (apt-get install pybind11-dev python3-dev)")
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps/dlsm)
+if(DLSM_PYTHON)
+  set_target_properties(dlsm_core dlsm_joints dlsm_analysis dlsm_lib PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  add_subdirectory(python)
+endif()
 
 if(DLSM_BUILD_TESTS)
   enable_testing()

@@ -5,7 +5,7 @@ pkgs=(
   build-essential cmake ninja-build pkg-config
   libtomlplusplus-dev libcli11-dev libfmt-dev libeigen3-dev libnanoflann-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libhdf5-dev libhwy-dev
-  python3-numpy python3-matplotlib python3-vtk9
+  python3-numpy python3-matplotlib python3-vtk9 pybind11-dev python3-dev python3-pytest
   clang libclang-rt-14-dev libomp-14-dev
 )
 missing=()

@@ -127,22 +127,37 @@ void write_resolved(const fs::path& dir, const CaseSpec& c, const Model& model, 
   write_file_atomically(dir / "resolved.toml", os.str());
 }
 
-// One run of a case: the model, the solver, the outputs and the loop over the stages.
-class Run {
- public:
-  Run(const CaseSpec& c, const RunOptions& opt);
-  RunResult execute();
+}  // namespace
 
- private:
+// The state of a Run (runner.hpp): the model, the solver, the outputs and where the loop over the stages is.
+class Run::Impl {
+ public:
+  Impl(CaseSpec c, RunOptions opt);
+
+  bool start_stage();
+  bool step();
+  void end_stage();
+  RunResult finish();
+  void stop_stage() {
+    if (!ongoing_) return;
+    ongoing_ = false;
+    end_ = StageEnd::kScript;
+  }
+  void write_checkpoint() {
+    if (in_stage_)
+      checkpoint(static_cast<int>(si_), k_);
+    else
+      checkpoint(static_cast<int>(next_), 0);
+  }
+  void set_pressure(std::size_t k, double value);
+
   double elapsed() const {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
   const io::CheckpointHeader* outputs_resume() const;
   void checkpoint(int stage_index, long long stage_step);
-  void start_stage(std::size_t si);
+  void start_conditions(std::size_t si);
   long long resume_point(std::size_t si);
-  // Runs stage si from step k to its end; false if the run halted (signal, stop, instability).
-  bool run_stage(std::size_t si);
   bool step_once(std::size_t si, long long& k, const StagePlan& plan, StageEnd& end, double& ratio);
   void end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd end, double ratio);
   bool stalled(const StageSpec& st, long long k, double ratio);
@@ -151,8 +166,8 @@ class Run {
   nlohmann::json summary() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
 
-  const CaseSpec& c_;
-  const RunOptions& opt_;
+  const CaseSpec c_;
+  const RunOptions opt_;
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::optional<io::CheckpointHeader> resume_;
   std::optional<OutputDir> dir_;  // created, locked and owned before anything is written into it
@@ -170,57 +185,70 @@ class Run {
   fs::path checkpoint_file_;
   std::string case_text_;
   bool halted_ = false;
+  bool begun_ = false;     // the first history row is written
+  bool finished_ = false;  // summary.json is written
   std::size_t first_stage_ = 0;
+  // Where the loop is: the next stage to start, the current one (in_stage_) and its step, plan and end.
+  std::size_t next_ = 0;
+  std::size_t si_ = 0;
+  bool in_stage_ = false;
+  bool ongoing_ = false;  // the current stage has steps left
+  long long k_ = 0;
+  StagePlan plan_;
+  StageEnd end_ = StageEnd::kMaxSteps;
+  double ratio_ = 1.0;
+  // The loads of the current stage's pressures at their case values (set_pressure scales them).
+  std::vector<std::vector<Vec3>> pressure_forces_;
   // Stall detection of an until_ratio stage: the lowest ratio seen and the stage step it was reached at.
   double best_ratio_ = kInf;
   long long best_step_ = 0;
 };
 
-Run::Run(const CaseSpec& c, const RunOptions& opt)
-    : c_(c),
-      opt_(opt),
-      resume_(opt.resume ? std::optional(io::read_checkpoint_header(*opt.resume)) : std::nullopt),
-      model_(build_case_model(c)),
-      ts_(choose_time_step(model_, c)),
-      solver_(model_, ts_.dt, c.kinematics) {
+Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
+    : c_(std::move(case_spec)),
+      opt_(std::move(options)),
+      resume_(opt_.resume ? std::optional(io::read_checkpoint_header(*opt_.resume)) : std::nullopt),
+      model_(build_case_model(c_)),
+      ts_(choose_time_step(model_, c_)),
+      solver_(model_, ts_.dt, c_.kinematics) {
   // Every selection is resolved before anything is written, so bad input stops the run cleanly.
-  validate_selections(model_, c);
-  std::vector<Monitor> monitors = resolve_monitors(model_, c);
+  validate_selections(model_, c_);
+  std::vector<Monitor> monitors = resolve_monitors(model_, c_);
   if (resume_) {
-    io::read_checkpoint_state(*opt.resume, model_);
-    if (resume_->clock.stage_index >= static_cast<int>(c.stages.size()))
+    io::read_checkpoint_state(*opt_.resume, model_);
+    if (resume_->clock.stage_index >= static_cast<int>(c_.stages.size()))
       throw InputError(fmt::format("checkpoint '{}' is at stage {}, but its case has {} stages",
-                                   opt.resume->string(), resume_->clock.stage_index + 1, c.stages.size()));
+                                   opt_.resume->string(), resume_->clock.stage_index + 1, c_.stages.size()));
     first_stage_ = static_cast<std::size_t>(resume_->clock.stage_index);
   }
   if (outputs_resume())
-    dir_.emplace(opt.out_dir, OutputDir::Mode::kContinue, resume_->run_id, false);
+    dir_.emplace(opt_.out_dir, OutputDir::Mode::kContinue, resume_->run_id, false);
   else
-    dir_.emplace(opt.out_dir, OutputDir::Mode::kFresh, OutputDir::new_run_id(), opt.replace_outputs);
-  write_resolved(opt.out_dir, c, model_, ts_);
-  log::info("time step {:.4g} s (safety factor {}), results in {}", ts_.dt, c.safety_factor,
-            opt.out_dir.string());
-  out_.emplace(opt.out_dir, c, model_, std::move(monitors), outputs_resume());
+    dir_.emplace(opt_.out_dir, OutputDir::Mode::kFresh, OutputDir::new_run_id(), opt_.replace_outputs);
+  write_resolved(opt_.out_dir, c_, model_, ts_);
+  log::info("time step {:.4g} s (safety factor {}), results in {}", ts_.dt, c_.safety_factor,
+            opt_.out_dir.string());
+  out_.emplace(opt_.out_dir, c_, model_, std::move(monitors), outputs_resume());
   blowup_ = 10.0 * model_.diagonal();
-  checkpoint_file_ = opt.out_dir / "checkpoint.h5";
+  checkpoint_file_ = opt_.out_dir / "checkpoint.h5";
   std::ostringstream text;
-  text << c.input;
+  text << c_.input;
   case_text_ = text.str();
-  if (opt.checkpoint_every_time > 0) {
-    next_checkpoint_time_ = opt.checkpoint_every_time;
+  if (opt_.checkpoint_every_time > 0) {
+    next_checkpoint_time_ = opt_.checkpoint_every_time;
     if (resume_)
       next_checkpoint_time_ =
-          (std::floor(resume_->clock.solver.time / opt.checkpoint_every_time + 1e-9) + 1) *
-          opt.checkpoint_every_time;
+          (std::floor(resume_->clock.solver.time / opt_.checkpoint_every_time + 1e-9) + 1) *
+          opt_.checkpoint_every_time;
   }
 }
 
 // What the outputs continue from: the checkpoint, unless the resumed run starts fresh outputs.
-const io::CheckpointHeader* Run::outputs_resume() const {
+const io::CheckpointHeader* Run::Impl::outputs_resume() const {
   return resume_ && !opt_.fresh_outputs ? &*resume_ : nullptr;
 }
 
-void Run::checkpoint(int stage_index, long long stage_step) {
+void Run::Impl::checkpoint(int stage_index, long long stage_step) {
   out_->flush();
   io::CheckpointHeader h;
   h.case_text = case_text_;
@@ -233,29 +261,37 @@ void Run::checkpoint(int stage_index, long long stage_step) {
   result_.checkpoint = checkpoint_file_;
 }
 
-void Run::halt(RunStatus status, std::string message) {
+void Run::Impl::halt(RunStatus status, std::string message) {
   result_.status = status;
   result_.message = std::move(message);
   halted_ = status != RunStatus::kUnstable;
 }
 
-void Run::progress(std::size_t si, long long k, long long planned, double ratio, bool done) {
+void Run::Impl::progress(std::size_t si, long long k, long long planned, double ratio, bool done) {
   if (!opt_.progress) return;
   const auto& st = c_.stages[si];
   opt_.progress({st.name, int(si), int(c_.stages.size()), k, planned, ratio, st.until_ratio.value_or(0.0),
                  solver_.time(), elapsed(), done});
 }
 
-RunResult Run::execute() {
-  if (!resume_ || opt_.fresh_outputs) {
-    if (resume_) {
-      SolverClock clock = resume_->clock.solver;
-      clock.stage_time = 0;
-      solver_.restore(clock);
+// The next stage to run: its inheritance and changes (and those of the stages a resumed run skips), its
+// conditions; false when every stage has run or the run has halted.
+bool Run::Impl::start_stage() {
+  if (in_stage_) end_stage();
+  if (!begun_) {
+    begun_ = true;
+    if (!resume_ || opt_.fresh_outputs) {
+      if (resume_) {
+        SolverClock clock = resume_->clock.solver;
+        clock.stage_time = 0;
+        solver_.restore(clock);
+      }
+      out_->history_row(solver_, c_.stages[first_stage_].name, solver_.metrics());
     }
-    out_->history_row(solver_, c_.stages[first_stage_].name, solver_.metrics());
   }
-  for (std::size_t si = 0; si < c_.stages.size(); ++si) {
+  if (halted_ || result_.status != RunStatus::kCompleted || finished_) return false;
+  while (next_ < c_.stages.size()) {
+    const std::size_t si = next_;
     const StageSpec& st = c_.stages[si];
     conditions_.inherit(st);
     if (static_cast<int>(si) == opt_.stop_before_stage && !(resume_ && si == first_stage_)) {
@@ -265,15 +301,50 @@ RunResult Run::execute() {
           fmt::format("stopped before stage '{}' at step {} (t = {:.6g} s); checkpoint written. Resume with: "
                       "dlsm run --resume {}",
                       st.name, solver_.steps(), solver_.time(), checkpoint_file_.string()));
-      break;
+      return false;
     }
+    ++next_;
     apply_stage_changes(model_, st);
     if (si < first_stage_) {
       stages_json_.push_back({{"name", st.name}, {"end", "before resume"}});
       continue;
     }
-    if (!run_stage(si)) break;
+    start_conditions(si);
+    si_ = si;
+    in_stage_ = true;
+    plan_ = plan_stage(st, ts_.dt);
+    end_ = plan_.end;
+    k_ = resume_point(si);
+    ratio_ = 1.0;
+    best_ratio_ = kInf;
+    best_step_ = k_;
+    ongoing_ = k_ < plan_.limit;
+    return true;
   }
+  return false;
+}
+
+bool Run::Impl::step() {
+  if (!ongoing_ || halted_) return false;
+  ongoing_ = step_once(si_, k_, plan_, end_, ratio_) && k_ < plan_.limit;
+  return ongoing_;
+}
+
+void Run::Impl::end_stage() {
+  if (!in_stage_) return;
+  in_stage_ = false;
+  ongoing_ = false;
+  if (!halted_) end_stage(si_, k_, plan_, end_, ratio_);
+}
+
+RunResult Run::Impl::finish() {
+  if (finished_) return result_;
+  if (!begun_) start_stage();
+  if (in_stage_) {
+    if (ongoing_) stop_stage();
+    end_stage();
+  }
+  finished_ = true;
   if (halted_) {
     out_->flush();
     last_ = solver_.metrics();
@@ -285,8 +356,26 @@ RunResult Run::execute() {
   return result_;
 }
 
+void Run::Impl::set_pressure(std::size_t k, double value) {
+  auto& loads = solver_.conditions().loads;
+  if (!in_stage_ || k >= loads.size() || k >= conditions_.pressures.size())
+    throw InputError(
+        fmt::format("pressure {}: the current stage has {} pressures (expected an index below it)", k,
+                    in_stage_ ? loads.size() : 0));
+  if (!std::isfinite(value))
+    throw InputError(fmt::format("pressure {} = {}: expected a finite value in Pa", k, value));
+  const double base = conditions_.pressures[k].value;
+  if (base == 0)
+    throw InputError(
+        fmt::format("pressure {}: its case value is 0 Pa, so it has no direction to scale (expected "
+                    "a stage pressure with a non-zero value)",
+                    k));
+  const double factor = value / base;
+  for (std::size_t i = 0; i < loads[k].force.size(); ++i) loads[k].force[i] = factor * pressure_forces_[k][i];
+}
+
 // The step of stage si to start from: 0, or the checkpoint's step when the run resumes inside it.
-long long Run::resume_point(std::size_t si) {
+long long Run::Impl::resume_point(std::size_t si) {
   if (!resume_ || si != first_stage_) return 0;
   const auto& rc = resume_->clock;
   solver_.restore(rc.solver);
@@ -295,7 +384,7 @@ long long Run::resume_point(std::size_t si) {
   return rc.stage_step;
 }
 
-void Run::start_stage(std::size_t si) {
+void Run::Impl::start_conditions(std::size_t si) {
   const StageSpec& st = c_.stages[si];
   const bool mid_stage_resume = resume_ && si == first_stage_ && resume_->clock.stage_step > 0;
   if (st.initial_stress && !mid_stage_resume) {
@@ -303,26 +392,13 @@ void Run::start_stage(std::size_t si) {
     log::info("stage '{}': initial stress applied (displacements restart from zero)", st.name);
   }
   solver_.set_conditions(make_conditions(model_, conditions_));
-}
-
-bool Run::run_stage(std::size_t si) {
-  start_stage(si);
-  const StagePlan plan = plan_stage(c_.stages[si], ts_.dt);
-  StageEnd end = plan.end;
-  long long k = resume_point(si);
-  double ratio = 1.0;
-  best_ratio_ = kInf;
-  best_step_ = k;
-  while (k < plan.limit)
-    if (!step_once(si, k, plan, end, ratio)) break;
-  if (halted_) return false;
-  end_stage(si, k, plan, end, ratio);
-  return result_.status == RunStatus::kCompleted;
+  pressure_forces_.clear();
+  for (const auto& l : solver_.conditions().loads) pressure_forces_.push_back(l.force);
 }
 
 // One step of stage si and everything that follows it (checks, histories, frames, progress, stop requests,
 // checkpoints); false when the stage ends or the run halts before its limit.
-bool Run::step_once(std::size_t si, long long& k, const StagePlan& plan, StageEnd& end, double& ratio) {
+bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, StageEnd& end, double& ratio) {
   const StageSpec& st = c_.stages[si];
   const long long history_every = c_.output.history_every;
   const bool check = ((k + 1) % st.check_every == 0) || ((solver_.steps() + 1) % history_every == 0);
@@ -383,7 +459,7 @@ bool Run::step_once(std::size_t si, long long& k, const StagePlan& plan, StageEn
 }
 
 // What to change after an instability: the time step the case set, or the safety factor of the automatic one.
-std::string Run::instability_hint() const {
+std::string Run::Impl::instability_hint() const {
   const double estimate = ts_.stable / c_.safety_factor;
   if (c_.time_step)
     return fmt::format(
@@ -394,7 +470,7 @@ std::string Run::instability_hint() const {
 }
 
 // An until_ratio stage whose ratio has not fallen by 1 % for stall_steps steps will not reach its target.
-bool Run::stalled(const StageSpec& st, long long k, double ratio) {
+bool Run::Impl::stalled(const StageSpec& st, long long k, double ratio) {
   if (ratio < 0.99 * best_ratio_) {
     best_ratio_ = ratio;
     best_step_ = k;
@@ -403,7 +479,7 @@ bool Run::stalled(const StageSpec& st, long long k, double ratio) {
   return k - best_step_ >= st.stall_steps;
 }
 
-void Run::end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd end, double ratio) {
+void Run::Impl::end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd end, double ratio) {
   const StageSpec& st = c_.stages[si];
   if (end == StageEnd::kMaxSteps && st.until_ratio)
     log::warn("stage '{}' reached {} steps before the unbalanced ratio fell below {} (now {:.3g})", st.name,
@@ -427,7 +503,7 @@ void Run::end_stage(std::size_t si, long long k, const StagePlan& plan, StageEnd
        {"unbalanced_ratio", last_.unbalanced_ratio}});
 }
 
-nlohmann::json Run::summary() const {
+nlohmann::json Run::Impl::summary() const {
   nlohmann::json mons = nlohmann::json::object();
   for (const auto& mon : out_->monitors()) {
     const auto [u, v] = monitor_values(model_.particles, mon);
@@ -469,7 +545,73 @@ nlohmann::json Run::summary() const {
           {"kernel", std::string(kernel_name())}};
 }
 
-}  // namespace
+Run::Run(io::CaseSpec c, RunOptions opt) : impl_(std::make_unique<Impl>(std::move(c), std::move(opt))) {}
+Run::~Run() = default;
+
+bool Run::start_stage() {
+  return impl_->start_stage();
+}
+bool Run::step() {
+  return impl_->step();
+}
+void Run::stop_stage() {
+  impl_->stop_stage();
+}
+void Run::end_stage() {
+  impl_->end_stage();
+}
+RunResult Run::finish() {
+  return impl_->finish();
+}
+RunResult Run::execute() {
+  while (start_stage())
+    while (step()) {
+    }
+  return finish();
+}
+void Run::checkpoint() {
+  impl_->write_checkpoint();
+}
+void Run::set_pressure(std::size_t k, double value) {
+  impl_->set_pressure(k, value);
+}
+
+void Run::flush() {
+  impl_->out_->flush();
+}
+
+const io::CaseSpec& Run::spec() const {
+  return impl_->c_;
+}
+Model& Run::model() {
+  return impl_->model_;
+}
+Solver& Run::solver() {
+  return impl_->solver_;
+}
+const std::vector<Monitor>& Run::monitors() const {
+  return impl_->out_->monitors();
+}
+const std::filesystem::path& Run::checkpoint_file() const {
+  return impl_->checkpoint_file_;
+}
+const TimeStep& Run::time_step() const {
+  return impl_->ts_;
+}
+RunState Run::state() const {
+  const Impl& r = *impl_;
+  RunState s;
+  s.stage = r.in_stage_ ? static_cast<int>(r.si_) : -1;
+  s.stage_step = r.in_stage_ ? r.k_ : 0;
+  s.stage_limit = r.in_stage_ ? r.plan_.limit : 0;
+  s.ongoing = r.ongoing_;
+  s.status = r.result_.status;
+  s.halted = r.halted_ || r.result_.status != RunStatus::kCompleted;
+  s.finished = r.finished_;
+  s.ratio = r.ratio_;
+  s.message = r.result_.message;
+  return s;
+}
 
 RunResult run_case(const CaseSpec& c, const RunOptions& opt) {
   return Run(c, opt).execute();

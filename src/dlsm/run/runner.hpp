@@ -5,11 +5,14 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "dlsm/io/case.hpp"
 #include "dlsm/io/checkpoint.hpp"
+#include "dlsm/run/monitors.hpp"
+#include "dlsm/solver/solver.hpp"
 
 namespace dlsm {
 
@@ -82,6 +85,69 @@ TimeStep choose_time_step(const Model& model, const io::CaseSpec& c);
 // Resolves every selection (boundary conditions, loads, monitors) of every stage on the model; throws
 // InputError naming the first one that selects no particle. `dlsm check` and `run_case` both call it.
 void validate_selections(const Model& model, const io::CaseSpec& c);
+
+// Where a Run is between two calls.
+struct RunState {
+  int stage = -1;             // index of the current stage; -1 between stages
+  long long stage_step = 0;   // steps done in it
+  long long stage_limit = 0;  // the most it may take (its planned steps, or max_steps)
+  bool ongoing = false;       // the current stage has steps left
+  RunStatus status = RunStatus::kCompleted;
+  bool halted = false;    // stopped, interrupted or unstable: no further stage starts
+  bool finished = false;  // summary.json is written
+  double ratio = 0;       // the last measured unbalanced ratio
+  std::string message;    // why it halted
+};
+
+// One run of a case, one piece at a time: run_case is `execute()`; a script (the Python module) drives the
+// same loop: start_stage(), step() until it returns false (or stop_stage()), end_stage(), ..., finish().
+// The constructor builds the model, resolves every selection, takes the output directory and writes
+// resolved.toml (InputError for bad input, before anything else is written); with options.resume it
+// continues the checkpoint's run.
+class Run {
+ public:
+  Run(io::CaseSpec c, RunOptions options);
+  ~Run();
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
+
+  // Starts the next stage (ending the current one first): its inherited conditions and changes; false when
+  // every stage has run or the run has halted (stop_before_stage, instability).
+  bool start_stage();
+  // One step of the current stage with its checks, histories, frames and checkpoints; false when the stage
+  // has reached its end (steps, duration, ratio, stall) or the run halted, and without stepping when it had.
+  bool step();
+  // Ends the current stage at this step (end "script" in summary.json); step() then returns false.
+  void stop_stage();
+  // The stage's end: its history row, frame and summary entry. start_stage() and finish() call it.
+  void end_stage();
+  // Ends the current stage if any and writes summary.json (once).
+  RunResult finish();
+  // Every stage, then finish(): what `dlsm run` does.
+  RunResult execute();
+
+  // Writes the checkpoint of the current step (checkpoint_file()); between stages, of the next stage's start.
+  // `dlsm run --resume` or a Run with options.resume continues it.
+  void checkpoint();
+  // Sets the current stage's pressure k (in the order of its `pressure` list) to `value` Pa: its forces are
+  // scaled from the case value's (a servo); the next stage starts from its own case values again.
+  void set_pressure(std::size_t k, double value);
+  // Flushes history.csv and broken_bonds.csv (RuntimeError if they could not be written).
+  void flush();
+
+  const io::CaseSpec& spec() const;
+  Model& model();
+  // The solver; its conditions() may be changed between steps (velocities of constraints, load forces).
+  Solver& solver();
+  const std::vector<Monitor>& monitors() const;
+  const std::filesystem::path& checkpoint_file() const;
+  const TimeStep& time_step() const;
+  RunState state() const;
+
+ private:
+  class Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Runs every stage of the case. Throws InputError for bad input found while building (e.g. a
 // selection with no particles) before any step runs; returns status kUnstable if the run blew up,

@@ -74,6 +74,8 @@ std::string to_string(StageEnd e) {
       return "max_steps";
     case StageEnd::kStalled:
       return "stalled";
+    case StageEnd::kScript:
+      return "script";
   }
   return "?";
 }

@@ -32,7 +32,8 @@ Conditions make_conditions(const Model& m, const StageConditions& s);
 void apply_stage_changes(Model& m, const io::StageSpec& st);
 
 // How a stage ends.
-enum class StageEnd { kSteps, kDuration, kUntilRatio, kMaxSteps, kStalled };
+// kScript: ended by the caller of Run::stop_stage (a script).
+enum class StageEnd { kSteps, kDuration, kUntilRatio, kMaxSteps, kStalled, kScript };
 std::string to_string(StageEnd e);
 
 struct StagePlan {

@@ -60,6 +60,9 @@ class Solver {
   // Installs a stage's conditions; stage time restarts at zero.
   void set_conditions(Conditions c);
   const Conditions& conditions() const { return cond_; }
+  // Between steps, a constraint's velocity and a load's forces may be changed here (not which particles they
+  // hold: set_conditions computes the fixities from those).
+  Conditions& conditions() { return cond_; }
 
   // Advances one step. With measure = true the unbalanced-force ratio is evaluated for this step.
   void step(bool measure = false);
