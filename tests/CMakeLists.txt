@@ -25,3 +25,15 @@ dlsm_test_tier(dlsm_unit_tests unit ${d}/core/*.cpp ${d}/laws/*.cpp ${d}/lattice
 dlsm_test_tier(dlsm_verification_tests verification ${d}/verification/*.cpp)
 dlsm_test_tier(dlsm_example_tests example ${d}/examples/*.cpp)
 dlsm_test_tier(dlsm_slow_tests slow ${d}/slow/*.cpp)
+
+# The Python module's tests (tests/python/, pytest): label python plus their tier.
+if(DLSM_PYTHON)
+  function(dlsm_python_test name label file)
+    add_test(NAME ${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(${name} PROPERTIES LABELS "python;${label}" TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;DLSM_SOURCE_DIR=${PROJECT_SOURCE_DIR};DLSM_BINARY=$<TARGET_FILE:dlsm>;DLSM_UNIT_TESTS=$<TARGET_FILE:dlsm_unit_tests>;DLSM_PYTHON_DIR=${CMAKE_BINARY_DIR}/python;MPLBACKEND=Agg")
+  endfunction()
+  dlsm_python_test(Python.Case unit ${d}/python/test_case.py)
+  dlsm_python_test(Python.Run unit ${d}/python/test_run.py)
+endif()
