@@ -6,9 +6,8 @@ set_target_properties(_dlsm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_D
 # The pure-Python part next to it, so the build tree is a package.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/dlsm/__init__.py ${CMAKE_BINARY_DIR}/python/dlsm/__init__.py COPYONLY)
 
-if(NOT DEFINED DLSM_PYTHON_INSTALL_DIR)
-  execute_process(COMMAND ${Python_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib', vars={'platbase': '${CMAKE_INSTALL_PREFIX}', 'base': '${CMAKE_INSTALL_PREFIX}'}))"
-                  OUTPUT_VARIABLE DLSM_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
-endif()
+# Relative to the install prefix: Debian's Python looks in PREFIX/lib/python3.X/dist-packages for /usr/local.
+set(DLSM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the Python package dlsm (relative: under CMAKE_INSTALL_PREFIX)")
 install(TARGETS _dlsm LIBRARY DESTINATION ${DLSM_PYTHON_INSTALL_DIR}/dlsm)
 install(FILES dlsm/__init__.py DESTINATION ${DLSM_PYTHON_INSTALL_DIR}/dlsm)
