@@ -85,3 +85,25 @@ def test_a_missing_case_file_raises_the_clis_message(tmp):
     with pytest.raises(dlsm.InputError) as e:
         dlsm.load_case(f)
     assert f"error: {e.value}" in out
+
+
+def test_the_case_fuzzers_regressions_raise_the_clis_message():
+    """fuzz/regressions/case/: each file whose first line is '# expect: TEXT' is refused with TEXT, by the
+    module as by the program ('#set key=value' lines are its overrides)."""
+    d = source("fuzz", "regressions", "case")
+    checked = 0
+    for name in sorted(os.listdir(d)):
+        path = os.path.join(d, name)
+        text = open(path, encoding="utf-8", errors="replace").read()
+        if not text.startswith("# expect: ") or text.startswith("# expect: ok"):
+            continue
+        expect = text[len("# expect: "):text.index("\n")]
+        sets = [line[len("#set "):] for line in text.splitlines() if line.startswith("#set ")]
+        code, out = run_cli("check", path, *sum((["--set", s] for s in sets), []), check=False)
+        assert code == 2, f"{name}: {out}"
+        with pytest.raises(dlsm.InputError) as e:
+            dlsm.load_case(path, sets).check()
+        assert expect in str(e.value), name
+        assert f"error: {e.value}" in out, f"{name}: Python says\n  {e.value}\nthe CLI:\n{out}"
+        checked += 1
+    assert checked >= 10
