@@ -189,6 +189,9 @@ class Simulation {
   Run& run() { return *run_; }
   Particles& particles() { return run_->model().particles; }
 
+  // Without a callback, signals (Ctrl-C) are checked this often.
+  static constexpr long long kSignalSteps = 1000;
+
   // Steps while the stage goes on, at most n (n < 0: to its end), calling f every `every` steps of the stage
   // (stage_step a multiple of it). Returns the steps done.
   long long advance(long long n, const std::function<void()>& f, long long every) {
@@ -202,7 +205,8 @@ class Simulation {
         do {
           more = run_->step();
           ++done;
-        } while (more && (n < 0 || done < n) && !(f && run_->state().stage_step % every == 0));
+        } while (more && (n < 0 || done < n) &&
+                 (f ? run_->state().stage_step % every != 0 : done % kSignalSteps != 0));
       }
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
       if (more && f && run_->state().stage_step % every == 0) f();
