@@ -178,3 +178,15 @@ def test_errors_in_a_callback_stop_the_run_and_reach_the_caller(tmp):
     assert sim.stage_step == 10
     with pytest.raises(dlsm.InputError, match="every = 0: expected a positive number"):
         sim.run_stage(bad, 0)
+
+
+def test_finishing_before_the_last_stage_is_a_stop(tmp):
+    sim = dlsm.Simulation(dlsm.load_case(SLIDING), tmp)
+    r = sim.finish()
+    assert r["status"] == "stopped" and r["steps"] == 0
+    assert "before stage 'slide' at step 0" in r["message"]
+    s = summary(tmp)
+    assert s["status"] == "stopped" and s["stages"] == []
+    assert dlsm.read_history(tmp)["step"].tolist() == [0.0]
+    again = sim.finish()  # once: the same result, summary.json untouched
+    assert again["status"] == r["status"] and again["message"] == r["message"]

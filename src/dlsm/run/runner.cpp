@@ -143,7 +143,9 @@ class Run::Impl {
     ongoing_ = false;
     end_ = StageEnd::kScript;
   }
+  void begin();
   void write_checkpoint() {
+    begin();
     if (in_stage_)
       checkpoint(static_cast<int>(si_), k_);
     else
@@ -276,19 +278,23 @@ void Run::Impl::progress(std::size_t si, long long k, long long planned, double 
 
 // The next stage to run: its inheritance and changes (and those of the stages a resumed run skips), its
 // conditions; false when every stage has run or the run has halted.
+// The first history row (of the initial state, or of a resumed one with fresh outputs), once.
+void Run::Impl::begin() {
+  if (begun_) return;
+  begun_ = true;
+  if (!resume_ || opt_.fresh_outputs) {
+    if (resume_) {
+      SolverClock clock = resume_->clock.solver;
+      clock.stage_time = 0;
+      solver_.restore(clock);
+    }
+    out_->history_row(solver_, c_.stages[first_stage_].name, solver_.metrics());
+  }
+}
+
 bool Run::Impl::start_stage() {
   if (in_stage_) end_stage();
-  if (!begun_) {
-    begun_ = true;
-    if (!resume_ || opt_.fresh_outputs) {
-      if (resume_) {
-        SolverClock clock = resume_->clock.solver;
-        clock.stage_time = 0;
-        solver_.restore(clock);
-      }
-      out_->history_row(solver_, c_.stages[first_stage_].name, solver_.metrics());
-    }
-  }
+  begin();
   if (halted_ || result_.status != RunStatus::kCompleted || finished_) return false;
   while (next_ < c_.stages.size()) {
     const std::size_t si = next_;
@@ -339,16 +345,19 @@ void Run::Impl::end_stage() {
 
 RunResult Run::Impl::finish() {
   if (finished_) return result_;
-  if (!begun_) start_stage();
+  begin();
   if (in_stage_) {
     if (ongoing_) stop_stage();
     end_stage();
   }
   finished_ = true;
-  if (halted_) {
-    out_->flush();
-    last_ = solver_.metrics();
+  if (result_.status == RunStatus::kCompleted && next_ < c_.stages.size()) {
+    result_.status = RunStatus::kStopped;
+    result_.message = fmt::format("stopped by the caller before stage '{}' at step {} (t = {:.6g} s)",
+                                  c_.stages[next_].name, solver_.steps(), solver_.time());
   }
+  out_->flush();
+  if (halted_) last_ = solver_.metrics();
   result_.steps = solver_.steps();
   result_.time = solver_.time();
   for (const auto& mon : out_->monitors()) result_.monitors[mon.name] = monitor_values(model_.particles, mon);

@@ -121,7 +121,7 @@ class Run {
   void stop_stage();
   // The stage's end: its history row, frame and summary entry. start_stage() and finish() call it.
   void end_stage();
-  // Ends the current stage if any and writes summary.json (once).
+  // Ends the current stage if any and writes summary.json (once); status kStopped if stages are left.
   RunResult finish();
   // Every stage, then finish(): what `dlsm run` does.
   RunResult execute();
