@@ -106,6 +106,8 @@ std::string to_string(StageEnd e) {
       return "max_steps";
     case StageEnd::kStalled:
       return "stalled";
+    case StageEnd::kScript:
+      return "script";
   }
   return "?";
 }
