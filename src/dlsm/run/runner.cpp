@@ -474,7 +474,7 @@ bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, S
   return true;
 }
 
-void Run::update_time_step(const StageSpec& st) {
+void Run::Impl::update_time_step(const StageSpec& st) {
   const TimeStep t = choose_time_step(model_, c_);
   if (t.dt != ts_.dt)
     log::info("stage '{}': time step {:.4g} s (was {:.4g} s) for the changed materials or joints", st.name,
