@@ -277,6 +277,7 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
       solver.step();  // warm-up: first touch, thread pool start (and the first contact list)
       const auto builds0 = m.contacts.builds;
       const double build_s0 = m.contacts.build_seconds;
+      r.contact_first_build_seconds = build_s0;  // the warm-up step's build: the cost of one
       const auto t0 = Clock::now();
       for (int s = 0; s < o.steps; ++s) solver.step();
       r.seconds = std::min(r.seconds, seconds_since(t0));
@@ -318,6 +319,7 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
                  {"contacts", r.contacts},
                  {"contact_builds", r.contact_builds},
                  {"contact_build_seconds", r.contact_build_seconds},
+                 {"contact_first_build_seconds", r.contact_first_build_seconds},
                  {"touching_contacts", r.touching_contacts},
                  {"dt", r.dt},
                  {"build_seconds", r.build_seconds},
@@ -364,8 +366,12 @@ std::string format_report(const std::vector<BenchRecord>& records) {
                    f.state_digest);
   if (f.contacts)
     for (const auto& r : records)
-      s += fmt::format("contacts ({} threads): {} list builds in the timed steps ({:.4f} s), {} touching\n",
-                       r.threads, r.contact_builds, r.contact_build_seconds, r.touching_contacts);
+      s += fmt::format(
+          "contacts ({} threads): one list build {:.4f} s (in the warm-up step); {} builds in the timed "
+          "steps "
+          "({:.4f} s), {} touching\n",
+          r.threads, r.contact_first_build_seconds, r.contact_builds, r.contact_build_seconds,
+          r.touching_contacts);
   if (f.bytes_per_particle_step > 0) {
     s += fmt::format("data layout: {:.1f} B per particle-step moved to and from memory; at that rate",
                      f.bytes_per_particle_step);

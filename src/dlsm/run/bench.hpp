@@ -40,6 +40,7 @@ struct BenchRecord {
   bool contacts = false;
   long long contact_builds = 0;      // Verlet list builds in the timed steps (contacts)
   double contact_build_seconds = 0;  // their wall time
+  double contact_first_build_seconds = 0;  // the first build's (in the warm-up step)
   long long touching_contacts = 0;   // at the end
   double dt = 0;                     // time step, s
   double build_seconds = 0;          // build_model wall time (once, shared by all records)
