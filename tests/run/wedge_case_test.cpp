@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "dlsm/analysis/wedge.hpp"
@@ -195,6 +196,39 @@ TEST(WedgeCase, RefusesANonEmptyDirectoryUnlessForced) {
   EXPECT_NE(read_file(dir / "w" / "w.toml").find("particle_size = 0.05"), std::string::npos);
   for (const auto& e : fs::directory_iterator(dir / "w"))  // no temporary left behind
     EXPECT_EQ(e.path().extension() == ".tmp", false) << e.path();
+  fs::remove_all(dir);
+}
+
+// Every material and joint option of the case builder reaches the case it writes, read back through the
+// case reader (the values a user gives, not the defaults; issue 18's untested options).
+TEST(WedgeCase, EveryMaterialAndJointOptionReachesTheCase) {
+  const auto dir = temp_dir("wedge_options");
+  const std::string args =
+      "wedge --plane 40/130 --plane 60/220 --make-case '" + (dir / "w").string() +
+      "' --kn 2.5e9 --ks 1.5e9 --youngs-modulus 21e9 --poissons-ratio 0.22 --density 2600 "
+      "--consolidation-friction 85 --release-friction 12";
+  ASSERT_EQ(run_dlsm(args, dir / "log").exit_code, 0);
+  const io::CaseSpec c = io::load_case(dir / "w" / "w.toml");
+  ASSERT_EQ(c.materials.size(), 1u);
+  EXPECT_EQ(c.materials[0].E, 21e9);
+  EXPECT_EQ(c.materials[0].nu, 0.22);
+  EXPECT_EQ(c.materials[0].density, 2600.0);
+  ASSERT_EQ(c.joints.size(), 1u);
+  std::visit(
+      [](const auto& jp) {
+        if constexpr (requires { jp.kn; }) {
+          EXPECT_EQ(jp.kn, 2.5e9);
+          EXPECT_EQ(jp.ks, 1.5e9);
+        } else {
+          ADD_FAILURE() << "the wedge case's joint law has no kn";
+        }
+      },
+      c.joints[0].params);
+  // The two stages' friction: the consolidation's and the release's, as stage changes of the joint.
+  const toml::table t = toml::parse_file((dir / "w" / "w.toml").string());
+  EXPECT_EQ(t.at_path("stages[0].joints.faces.friction").value<double>(), 85.0);
+  EXPECT_EQ(t.at_path("stages[1].joints.faces.friction").value<double>(), 12.0);
+  ASSERT_EQ(c.stages.size(), 2u);
   fs::remove_all(dir);
 }
 
