@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,11 @@ struct Probe {
   std::string extra;                // extra command-line arguments
   std::vector<std::string> expect;  // substrings the message must contain
 };
+
+// Names the probe in test listings (instead of the bytes of the struct).
+void PrintTo(const Probe& p, std::ostream* os) {
+  *os << p.name;
+}
 
 class BadInput : public ::testing::TestWithParam<Probe> {};
 
