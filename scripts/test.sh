@@ -13,7 +13,9 @@ cmake --build --preset ci -j "$(nproc)"
 ctest --preset ci
 
 start=$SECONDS
-# The asan test preset runs the unit and verification tiers (labels); the example and slow runs are left out.
+# The asan test preset runs the unit and verification tiers (labels); the example and slow runs are left out,
+# and two long contact runs (the regime chart's eight blocks, the table drop: 460 s and 100 s under the
+# sanitizers) whose code paths the other Contacts.* tests exercise under them too.
 cmake --preset asan
 cmake --build --preset asan -j "$(nproc)"
 ctest --preset asan -j "$(nproc)"
