@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "dlsm/core/parallel.hpp"
+#include "dlsm/kernels/large.hpp"
 
 namespace dlsm {
 
@@ -108,13 +109,7 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
   for (std::size_t i = 0; i < n; ++i) {
     if (!f.state[i].touching()) continue;
     const auto j = static_cast<std::size_t>(f.partner[i]);
-    p.f[i] += force[i];
-    p.f[j] -= force[i];
-    if (magnitude) {
-      const double m = force[i].norm();
-      (*magnitude)[i] += m;
-      (*magnitude)[j] += m;
-    }
+    add_pair_force(p, i, j, force[i], magnitude);
     ++counts.touching;
     counts.sliding += f.state[i].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[i]);
@@ -160,13 +155,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     if (!l.state[k].touching()) continue;
     const auto i = static_cast<std::size_t>(l.i[k]);
     const auto j = static_cast<std::size_t>(l.j[k]);
-    p.f[i] += force[k];
-    p.f[j] -= force[k];
-    if (magnitude) {
-      const double m = force[k].norm();
-      (*magnitude)[i] += m;
-      (*magnitude)[j] += m;
-    }
+    add_pair_force(p, i, j, force[k], magnitude);
     ++counts.touching;
     counts.sliding += l.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[k]);
