@@ -10,6 +10,9 @@
 #include <vector>
 
 #include "dlsm/analysis/wedge.hpp"
+#include "dlsm/io/case.hpp"
+#include "dlsm/model/joint_bonds.hpp"
+#include "dlsm/run/runner.hpp"
 #include "support/cli_support.hpp"
 
 namespace dlsm {
@@ -81,11 +84,12 @@ TEST(WedgeExamples, SlopeWedgeCriticalAngleOnACoarseLattice) {
 // dlsm::analysis::roof_wedge_insitu with the case's density, gravity and stress (34.402 deg, the same as
 // Eq. 47 with sigma_n = 0.05 MPa). At d = 0.2 m (70 particles in the wedge) the bracket 33:36.2 is bisected
 // to 0.1 deg. Tolerance: the paper's error, 3.19 % (1.10 deg), for both ends of the final bracket. The
-// lattice error here is larger than for 3.3: the joint bonds' in-situ forces (five times the weight) do not
-// balance exactly on the discrete wedge (bonds near the pyramid's edges that join two rock particles take a
-// share of a face's area), and the wedge settles with a small rotation that spreads the mobilised friction
-// over the bonds, so some slip before the face average reaches its limit. Measured at d = 0.2 m: 35.2 deg
-// unstable, 35.3 stable (+2.3 to +2.6 %; the grid is 33 + k 0.1); at d = 0.1 m see docs/VERIFICATION.md.
+// lattice error left is the wedge's small rotation as it settles on its springs, which spreads the
+// mobilised friction over the bonds, so some slip before the face average reaches its limit. (Before the
+// bonds through the pyramid's edges from rock to rock were left intact, the in-situ forces, five times the
+// weight, did not balance on the discrete wedge and the bracket was (35.2, 35.3].) Measured at d = 0.2 m:
+// 34.7 deg unstable, 34.8 stable (+0.87 to +1.16 %; the grid is 33 + k 0.1); at d = 0.1 m see
+// docs/VERIFICATION.md.
 TEST(WedgeExamples, RoofWedgeCriticalAngleOnACoarseLattice) {
   const auto dir = temp_dir("wedge34");
   // The monitor leaves out the wedge's base layer (z = 0.1 at d = 0.2).
@@ -112,6 +116,52 @@ TEST(WedgeExamples, RoofWedgeCriticalAngleOnACoarseLattice) {
   EXPECT_LT(std::abs(o.critical - analytic), bound);
   EXPECT_LT(std::abs(o.largest_unstable - analytic), bound);
   std::filesystem::remove_all(dir);
+}
+
+// 3.4 at the example's own d = 0.1 m: the in-situ pre-load of the joint bonds, A^D sigma . n^D each, sums on
+// the discrete wedge to the traction of sigma over its three faces, which is zero for any uniform sigma
+// whose traction on the (horizontal) roof vanishes: sum over a closed surface of sigma n A = 0, and
+// sigma n_roof = 0 here (sigma_zz = sigma_xz = sigma_yz = 0). Before the bonds that cut through the
+// pyramid's edges from rock to rock were left uncut (joints/cutting.cpp, keep_bonds_around_edges) 78 of
+// the 1790 joint bonds joined two rock particles and took a share of their face's area, and the pre-load
+// pushed the wedge sideways with 0.26 W and 0.12 W (docs/VERIFICATION.md). Bound: 1 % of the wedge's
+// weight (the target); what is left is the faces' area that no bond represents (triangles of the
+// mesh beyond the lattice), reported by the cut.
+TEST(WedgeExamples, RoofWedgeInSituPreLoadBalancesOnTheDiscreteWedge) {
+  const io::CaseSpec spec = io::load_case(example("roof_wedge/roof_wedge.toml"));
+  const Model m = build_case_model(spec);
+  ASSERT_TRUE(spec.stages.at(0).initial_stress.has_value());
+  ASSERT_TRUE(spec.stages.at(0).gravity.has_value());
+  const InitialStress& stress = *spec.stages[0].initial_stress;
+  const auto& p = m.particles;
+  std::size_t wedge = m.bodies.size();
+  for (std::size_t b = 0; b < m.bodies.size(); ++b)
+    if (m.bodies[b].name == "wedge") wedge = b;
+  ASSERT_LT(wedge, m.bodies.size());
+  double weight = 0;
+  for (std::size_t i = 0; i < static_cast<std::size_t>(p.size()); ++i)
+    if (p.body[i] == wedge) weight += p.mass[i] * spec.stages[0].gravity->norm();
+  Vec3 force = Vec3::Zero();  // on the wedge: sigma n_out A^D per bond, n_out out of the wedge
+  std::size_t bonds = 0, same_body = 0;
+  for_each_group(m.joint_groups, [&](const auto& g) {
+    for (std::size_t e = 0; e < g.size(); ++e) {
+      const auto i = static_cast<std::size_t>(g.i[e]), j = static_cast<std::size_t>(g.j[e]);
+      const bool wi = p.body[i] == wedge, wj = p.body[j] == wedge;
+      ++bonds;
+      if (wi == wj) {
+        ++same_body;
+        continue;
+      }
+      const Vec3 n_out = wi ? Vec3(g.normal[e]) : Vec3(-g.normal[e]);
+      force += g.area[e] * (stress.at(0.5 * (p.x0[i].z() + p.x0[j].z())) * n_out);
+    }
+  });
+  std::printf(
+      "3.4 at d = 0.1 m: %zu joint bonds, %zu with both ends in one body; pre-load on the wedge "
+      "(%.4f, %.4f, %.4f) W\n",
+      bonds, same_body, force.x() / weight, force.y() / weight, force.z() / weight);
+  EXPECT_EQ(same_body, 0u);
+  EXPECT_LT(force.norm(), 0.01 * weight);
 }
 
 }  // namespace

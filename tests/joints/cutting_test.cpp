@@ -295,6 +295,56 @@ TEST(LatticeArea, HorizontalPlaneThroughALayerCutsOnlyTheBondsAbove) {
   EXPECT_NEAR(r.joints[0].represented_area, 64.0, 1e-9);
 }
 
+// Two vertical planes x = 4 and y = 4 through a cubic II lattice (8^3, d = 1, particles at half-integers).
+// `block_faces`: each plane only where it bounds the block x > 4, y > 4 (the faces of a corner whose rock
+// wraps around the edge, as a wedge's); otherwise both planes through the whole box (two persistent sets:
+// four blocks meet at the line).
+CutResult quadrant_cut(const test::Lattice& l, bool block_faces) {
+  const Vec3 lo = Vec3::Zero(), hi = Vec3::Constant(8);
+  const Vec3 mid(4, 4, 4);
+  auto face_x = plane_in_box(90, 90, mid, block_faces ? Vec3(0, 4, 0) : lo, hi);
+  auto face_y = plane_in_box(90, 0, mid, block_faces ? Vec3(4, 0, 0) : lo, hi);
+  std::vector<Triangle> faces = face_x;
+  faces.insert(faces.end(), face_y.begin(), face_y.end());
+  return cut_bonds(l.x, l.bi, l.bj, {{"faces", faces}});
+}
+
+// Where the planes cross, every bond that crosses either one joins two different blocks: all stay cut (the
+// diagonal ones from one block to the opposite one through the line included), none is kept.
+TEST(CutCorners, CrossingPlanesCutEveryBondThatCrossesThem) {
+  const test::Lattice l = test::cubic_ii(8, 8, 8, 1.0);
+  const CutResult r = quadrant_cut(l, false);
+  EXPECT_EQ(r.joints[0].kept_around_edges, 0u);
+  std::size_t diagonal = 0;
+  for (std::size_t e = 0; e < l.bi.size(); ++e) {
+    const Vec3 &a = l.x[l.bi[e]], &b = l.x[l.bj[e]];
+    const bool crosses_x = (a.x() - 4) * (b.x() - 4) < 0, crosses_y = (a.y() - 4) * (b.y() - 4) < 0;
+    EXPECT_EQ(r.joint[e] >= 0, crosses_x || crosses_y) << e;
+    diagonal += crosses_x && crosses_y;
+  }
+  EXPECT_EQ(diagonal, 2u * 8u);  // (3.5, 3.5) - (4.5, 4.5) and (3.5, 4.5) - (4.5, 3.5) on each of 8 layers
+}
+
+// Where the faces end at the edge, a bond from rock to rock through the edge line (its two crossings are
+// the same point of two planes) is bonded around the edge, by (3.5, 3.5, z), and stays intact; every bond
+// from the block to the rock is cut, and the faces' area goes to those bonds only.
+TEST(CutCorners, BondsThroughACornerFromRockToRockStayIntact) {
+  const test::Lattice l = test::cubic_ii(8, 8, 8, 1.0);
+  const CutResult r = quadrant_cut(l, true);
+  auto in_block = [](const Vec3& p) { return p.x() > 4 && p.y() > 4; };
+  std::size_t rock_rock = 0;
+  for (std::size_t e = 0; e < l.bi.size(); ++e) {
+    const bool a = in_block(l.x[l.bi[e]]), b = in_block(l.x[l.bj[e]]);
+    EXPECT_EQ(r.joint[e] >= 0, a != b) << e;
+    const Vec3 &p = l.x[l.bi[e]], &q = l.x[l.bj[e]];
+    rock_rock += !a && !b && (p.x() - 4) * (q.x() - 4) < 0 && (p.y() - 4) * (q.y() - 4) < 0;
+  }
+  EXPECT_EQ(rock_rock, 8u);  // (3.5, 4.5) - (4.5, 3.5) on each layer
+  EXPECT_EQ(r.joints[0].kept_around_edges, rock_rock);
+  // Each face is 4 x 8 in the box: 64 m^2 over the bonds that join the block to the rock, to rounding.
+  EXPECT_NEAR(r.joints[0].represented_area, 64.0, 1e-9);
+}
+
 TEST(LatticeArea, InclinedPlaneThroughTheCentre) {
   const int n = 12;
   const test::Lattice l = test::cubic_ii(n, n, n, 1.0);

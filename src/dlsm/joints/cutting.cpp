@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace dlsm::joints {
@@ -307,6 +308,114 @@ std::vector<double> representative_areas(const std::vector<Prepared>& tris,
   }
   return ad;
 }
+
+// Where two faces of one surface meet at an edge (the faces of a wedge given as one mesh), a bond between
+// two particles outside the block can cross both faces close to the edge: it cuts through the block's corner
+// and joins the rock around it to itself. Eq. 23 would count it in n^TC of the first face and give it a
+// share of that face's area, which the face's bonds that really join the block to the rock then lack (3.4:
+// 78 of 1790 bonds at d = 0.1 m, unequally on the three faces, so that the in-situ pre-load did not balance
+// on the wedge: 0.26 W sideways). Such a bond is left uncut when its two ends are also joined around the
+// edge: a particle bonded to both by bonds that no triangle cuts. Where two planes of one surface cross
+// instead of ending at the line, every path around the line crosses one of them, no such particle exists
+// and the bond stays cut. Only triangles of the same surface count: two fractures of a network, or two
+// planes of a set, are separate surfaces whose crossings are cracks that cross (a bond through two of them
+// is cut, as one through one near its rim is). A second crossing is one by a triangle of another plane
+// (normals apart by more than kSameCrossing), which may be at the same point (the bond through the edge
+// line), or at a point more than kSameCrossing |AB| away; a bond through an edge shared by two triangles of
+// one plane (a disc's fan) crosses once.
+constexpr double kSameCrossing = 1e-6;
+
+template <class Find, class Cuts>
+void keep_bonds_around_edges(const std::vector<Vec3>& x0, const std::vector<Index>& bi,
+                             const std::vector<Index>& bj, const std::vector<Prepared>& tris,
+                             const std::vector<std::pair<std::int32_t, std::int32_t>>& owner, int threads,
+                             std::vector<std::int32_t>& first, Find&& find, Cuts&& cuts, CutResult& res) {
+  const std::size_t nb = first.size();
+  auto fraction = [&](std::ptrdiff_t e, std::int32_t id) {
+    const Prepared& t = tris[static_cast<std::size_t>(id)];
+    const Vec3& a = x0[bi[e]];
+    return t.n.dot(t.d - a) / t.n.dot(x0[bj[e]] - a);
+  };
+  // Only a surface with triangles in two planes or more has edges where faces meet (a fracture of a
+  // network, a plane of a set: none, and the pass costs them nothing).
+  std::vector<std::uint8_t> folded(res.joints.size(), 0);
+  std::vector<Vec3> plane_normal(res.joints.size(), Vec3::Zero());
+  for (std::size_t id = 0; id < tris.size(); ++id) {
+    const auto sf = static_cast<std::size_t>(owner[id].first);
+    if (plane_normal[sf].isZero())
+      plane_normal[sf] = tris[id].n;
+    else if (std::abs(tris[id].n.dot(plane_normal[sf])) < 1.0 - kSameCrossing)
+      folded[sf] = 1;
+  }
+  std::vector<std::uint8_t> twice(nb, 0);
+  const auto nbi = static_cast<std::ptrdiff_t>(nb);
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+  for (std::ptrdiff_t e = 0; e < nbi; ++e) {
+    if (first[e] == kNone ||
+        !folded[static_cast<std::size_t>(owner[static_cast<std::size_t>(first[e])].first)])
+      continue;
+    const std::int32_t id1 = first[e];
+    const double f1 = fraction(e, id1);
+    const Vec3& n1 = tris[static_cast<std::size_t>(id1)].n;
+    const std::int32_t surface = owner[static_cast<std::size_t>(id1)].first;
+    twice[e] = find(e, [&](std::int32_t id) {
+                 if (id == id1 || owner[static_cast<std::size_t>(id)].first != surface) return false;
+                 if (!cuts(e, id)) return false;
+                 const double cos = std::abs(tris[static_cast<std::size_t>(id)].n.dot(n1));
+                 return cos < 1.0 - kSameCrossing || std::abs(fraction(e, id) - f1) > kSameCrossing;
+               }) != kNone;
+  }
+  std::vector<std::size_t> candidates;
+  for (std::size_t e = 0; e < nb; ++e)
+    if (twice[e]) candidates.push_back(e);
+  if (candidates.empty()) return;
+  // The uncut neighbours of the candidates' ends only (a DFN model may have 1e7 bonds).
+  std::vector<std::int32_t> slot(x0.size(), -1);
+  std::int32_t slots = 0;
+  for (const std::size_t e : candidates)
+    for (const Index p : {bi[e], bj[e]})
+      if (slot[static_cast<std::size_t>(p)] < 0) slot[static_cast<std::size_t>(p)] = slots++;
+  std::vector<std::vector<Index>> around(static_cast<std::size_t>(slots));
+  for (std::size_t e = 0; e < nb; ++e) {
+    if (first[e] != kNone) continue;
+    if (const auto s = slot[static_cast<std::size_t>(bi[e])]; s >= 0)
+      around[static_cast<std::size_t>(s)].push_back(bj[e]);
+    if (const auto s = slot[static_cast<std::size_t>(bj[e])]; s >= 0)
+      around[static_cast<std::size_t>(s)].push_back(bi[e]);
+  }
+  for (auto& a : around) std::sort(a.begin(), a.end());
+  auto around_of = [&](Index p) -> std::vector<Index>& {
+    return around[static_cast<std::size_t>(slot[static_cast<std::size_t>(p)])];
+  };
+  auto joined = [&](std::size_t e) {
+    const auto &na = around_of(bi[e]), &nb_ = around_of(bj[e]);
+    for (auto p = na.begin(), q = nb_.begin(); p != na.end() && q != nb_.end();) {
+      if (*p < *q)
+        ++p;
+      else if (*q < *p)
+        ++q;
+      else
+        return true;
+    }
+    return false;
+  };
+  // In passes, each deciding from the previous one's bonds, until none is left uncut: two such bonds can
+  // be each other's way around the edge (3.4 at d = 0.1 m needs two passes).
+  for (std::vector<std::size_t> keep;; keep.clear()) {
+    for (const std::size_t e : candidates)
+      if (first[e] != kNone && joined(e)) keep.push_back(e);
+    if (keep.empty()) break;
+    for (const std::size_t e : keep) {
+      ++res.joints[static_cast<std::size_t>(owner[static_cast<std::size_t>(first[e])].first)]
+            .kept_around_edges;
+      first[e] = kNone;
+      for (const auto& [p, q] : {std::pair{bi[e], bj[e]}, std::pair{bj[e], bi[e]}}) {
+        auto& a = around_of(p);
+        a.insert(std::upper_bound(a.begin(), a.end(), q), q);
+      }
+    }
+  }
+}
 }  // namespace
 
 std::size_t CutResult::bonds_cut() const {
@@ -373,64 +482,61 @@ CutResult cut_bonds(const std::vector<Vec3>& x0, const std::vector<Index>& bi, c
   const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
   const auto nbi = static_cast<std::ptrdiff_t>(nb);
 
-  if (!tris.empty() && nb > 0) {
-    if (!options.use_spatial_index) {
-#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
-      for (std::ptrdiff_t e = 0; e < nbi; ++e) {
-        const Vec3& a = x0[bi[e]];
-        const Vec3& b = x0[bj[e]];
-        for (std::size_t id = 0; id < tris.size(); ++id)
-          if (classify(a, b, tris[id], zt, at) == CutTest::kCut) {
-            first[e] = static_cast<std::int32_t>(id);
-            break;
-          }
+  // The lowest-id triangle t for which pred(t) holds among those that may cut bond e (kNone if none): the
+  // spatial index, or every triangle when it is off (the reference for tests).
+  std::optional<Grid> grid;
+  if (!tris.empty() && nb > 0 && options.use_spatial_index) {
+    // Grid region: triangle bounding box intersected with the bond bounding box, each with its pad.
+    Vec3 tlo = Vec3::Constant(kInf), thi = Vec3::Constant(-kInf);
+    double longest_edge = 0;
+    for (const Prepared& t : tris) {
+      for (const Vec3& p : {t.d, Vec3(t.d + t.de), Vec3(t.d + t.df)}) {
+        tlo = tlo.cwiseMin(p);
+        thi = thi.cwiseMax(p);
       }
-    } else {
-      // Grid region: triangle bounding box intersected with the bond bounding box, each with its pad.
-      Vec3 tlo = Vec3::Constant(kInf), thi = Vec3::Constant(-kInf);
-      double longest_edge = 0;
-      for (const Prepared& t : tris) {
-        for (const Vec3& p : {t.d, Vec3(t.d + t.de), Vec3(t.d + t.df)}) {
-          tlo = tlo.cwiseMin(p);
-          thi = thi.cwiseMax(p);
-        }
-        longest_edge = std::max({longest_edge, t.de.norm(), t.df.norm(), (t.df - t.de).norm()});
-      }
-      Vec3 blo = Vec3::Constant(kInf), bhi = Vec3::Constant(-kInf);
-      double length_sum = 0, longest_bond = 0;
-      std::size_t finite_bonds = 0;
-      for (std::size_t e = 0; e < nb; ++e) {
-        const Vec3& a = x0[bi[e]];
-        const Vec3& b = x0[bj[e]];
-        if (!a.allFinite() || !b.allFinite()) continue;
-        blo = blo.cwiseMin(a).cwiseMin(b);
-        bhi = bhi.cwiseMax(a).cwiseMax(b);
-        const double l = (b - a).norm();
-        length_sum += l;
-        longest_bond = std::max(longest_bond, l);
-        ++finite_bonds;
-      }
-      // The pad covers the tolerances: C may sit ~zero_tolerance * |AB| off the plane and an area_tolerance
-      // outside the triangle. 1e-6 of the relevant lengths is far above both and far below any cell.
-      const double scale = std::max(longest_edge + longest_bond, (thi - tlo).norm());
-      const double pad = (1e-6 + 10.0 * std::max(zt, at)) * (longest_edge + longest_bond) + 1e-12 * scale;
-      const double query_pad = 1e-6 * longest_bond + 1e-12 * (bhi - blo).norm();  // rounding only
-      const Vec3 lo = (tlo - Vec3::Constant(pad)).cwiseMax(blo - Vec3::Constant(query_pad)).eval();
-      const Vec3 hi = (thi + Vec3::Constant(pad)).cwiseMin(bhi + Vec3::Constant(query_pad)).eval();
-      if (finite_bonds > 0 && (lo.array() <= hi.array()).all()) {
-        const Grid grid(tris, lo, hi, length_sum / static_cast<double>(finite_bonds), pad, query_pad,
-                        threads);
-#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
-        for (std::ptrdiff_t e = 0; e < nbi; ++e) {
-          const Vec3& a = x0[bi[e]];
-          const Vec3& b = x0[bj[e]];
-          if (!a.allFinite() || !b.allFinite()) continue;
-          first[e] = grid.first_cut(a, b, [&](std::int32_t id) {
-            return classify(a, b, tris[static_cast<std::size_t>(id)], zt, at) == CutTest::kCut;
-          });
-        }
-      }
+      longest_edge = std::max({longest_edge, t.de.norm(), t.df.norm(), (t.df - t.de).norm()});
     }
+    Vec3 blo = Vec3::Constant(kInf), bhi = Vec3::Constant(-kInf);
+    double length_sum = 0, longest_bond = 0;
+    std::size_t finite_bonds = 0;
+    for (std::size_t e = 0; e < nb; ++e) {
+      const Vec3& a = x0[bi[e]];
+      const Vec3& b = x0[bj[e]];
+      if (!a.allFinite() || !b.allFinite()) continue;
+      blo = blo.cwiseMin(a).cwiseMin(b);
+      bhi = bhi.cwiseMax(a).cwiseMax(b);
+      const double l = (b - a).norm();
+      length_sum += l;
+      longest_bond = std::max(longest_bond, l);
+      ++finite_bonds;
+    }
+    // The pad covers the tolerances: C may sit ~zero_tolerance * |AB| off the plane and an area_tolerance
+    // outside the triangle. 1e-6 of the relevant lengths is far above both and far below any cell.
+    const double scale = std::max(longest_edge + longest_bond, (thi - tlo).norm());
+    const double pad = (1e-6 + 10.0 * std::max(zt, at)) * (longest_edge + longest_bond) + 1e-12 * scale;
+    const double query_pad = 1e-6 * longest_bond + 1e-12 * (bhi - blo).norm();  // rounding only
+    const Vec3 lo = (tlo - Vec3::Constant(pad)).cwiseMax(blo - Vec3::Constant(query_pad)).eval();
+    const Vec3 hi = (thi + Vec3::Constant(pad)).cwiseMin(bhi + Vec3::Constant(query_pad)).eval();
+    if (finite_bonds > 0 && (lo.array() <= hi.array()).all())
+      grid.emplace(tris, lo, hi, length_sum / static_cast<double>(finite_bonds), pad, query_pad, threads);
+  }
+  const bool searchable = !tris.empty() && nb > 0 && (grid.has_value() || !options.use_spatial_index);
+  auto find = [&](std::ptrdiff_t e, auto&& pred) -> std::int32_t {
+    const Vec3& a = x0[bi[e]];
+    const Vec3& b = x0[bj[e]];
+    if (!a.allFinite() || !b.allFinite()) return kNone;
+    if (grid) return grid->first_cut(a, b, pred);
+    for (std::size_t id = 0; id < tris.size(); ++id)
+      if (pred(static_cast<std::int32_t>(id))) return static_cast<std::int32_t>(id);
+    return kNone;
+  };
+  auto cuts = [&](std::ptrdiff_t e, std::int32_t id) {
+    return classify(x0[bi[e]], x0[bj[e]], tris[static_cast<std::size_t>(id)], zt, at) == CutTest::kCut;
+  };
+  if (searchable) {
+#pragma omp parallel for schedule(dynamic, 1024) num_threads(threads)
+    for (std::ptrdiff_t e = 0; e < nbi; ++e) first[e] = find(e, [&](std::int32_t id) { return cuts(e, id); });
+    keep_bonds_around_edges(x0, bi, bj, tris, owner, threads, first, find, cuts, res);
   }
 
   // n^TC first (serial, hence deterministic), then A^D per triangle and the oriented normals.

@@ -12,10 +12,12 @@
 //   outside iff S^DEC + S^EFC + S^FDC > S^DEF (1 + area_tolerance), Eq. 22: C on an edge or a vertex is
 //   inside
 // "= 0" means |d| <= zero_tolerance * |AB|. A bond is cut by at most one triangle: the first in (joint,
-// triangle) order that cuts it. n^TC counts the bonds each triangle cuts and A^D = S^DEF / n^TC (Eq. 23),
-// except on a surface where triangles narrower than the lattice that cut no bond hold more than 0.5 % of its
-// area: there the area of its narrow triangles is spread evenly over the bonds they cut, so that a small disc
-// or polygon keeps its whole area (representative_areas in cutting.cpp, docs/RELIABILITY.md item 8).
+// triangle) order that cuts it, except a bond that cuts through the corner where two faces meet and whose
+// ends are also bonded around that edge: it stays uncut (cutting.cpp, keep_bonds_around_edges). n^TC counts
+// the bonds each triangle cuts and A^D = S^DEF / n^TC (Eq. 23), except on a surface where triangles narrower
+// than the lattice that cut no bond hold more than 0.5 % of its area: there the area of its narrow triangles
+// is spread evenly over the bonds they cut, so that a small disc or polygon keeps its whole area
+// (representative_areas in cutting.cpp, docs/RELIABILITY.md item 8).
 #pragma once
 
 #include <cstddef>
@@ -56,6 +58,9 @@ struct CutResult {
     std::size_t triangles_without_bonds = 0;
     std::size_t pooled_triangles = 0;  // narrow triangles whose area was spread over their surface's bonds
     double lost_area = 0;              // area of the triangles that no bond represents
+    // Bonds across a corner of a block where two faces meet (they cross two triangles and their ends are
+    // also bonded around the edge, see keep_bonds_around_edges in cutting.cpp): left uncut.
+    std::size_t kept_around_edges = 0;
   };
   std::vector<JointReport> joints;
   std::vector<std::vector<std::int32_t>> bonds_per_triangle_count;  // n^TC per joint per triangle

@@ -28,6 +28,7 @@ struct Joint {
   std::size_t bonds_cut = 0;
   std::size_t triangles_without_bonds = 0;
   std::size_t pooled_triangles = 0;        // narrow triangles whose area went to their surface's bonds
+  std::size_t kept_around_edges = 0;       // bonds through a corner where two of its faces meet, left intact
   std::size_t surfaces_without_bonds = 0;  // surfaces with area that cut no bond (of a joint set, say)
   double lost_area = 0;         // area of the triangles that no bond represents, on surfaces that cut bonds
   double represented_area = 0;  // sum of A^D

@@ -119,10 +119,15 @@ void report_joint(const Model& m, const Joint& jt) {
       "joint '{}': {} triangles, {} bonds cut, represented area {:.6g} m^2 (area inside the model {:.6g} "
       "m^2{})",
       jt.name, jt.triangles, jt.bonds_cut, jt.represented_area, jt.area_in_model,
-      jt.pooled_triangles > 0
-          ? fmt::format("; {} triangles narrower than the lattice, their area spread evenly over their bonds",
-                        jt.pooled_triangles)
-          : std::string());
+      (jt.pooled_triangles > 0
+           ? fmt::format(
+                 "; {} triangles narrower than the lattice, their area spread evenly over their bonds",
+                 jt.pooled_triangles)
+           : std::string()) +
+          (jt.kept_around_edges > 0
+               ? fmt::format("; {} bonds from rock to rock through a corner where its faces meet left intact",
+                             jt.kept_around_edges)
+               : std::string()));
 }
 
 // Moves the continuum bonds cut by a joint triangle into the joint bond groups.
@@ -143,6 +148,7 @@ void cut_joints(Model& m) {
     jt.represented_area += cut.joints[s].represented_area;
     jt.triangles_without_bonds += cut.joints[s].triangles_without_bonds;
     jt.pooled_triangles += cut.joints[s].pooled_triangles;
+    jt.kept_around_edges += cut.joints[s].kept_around_edges;
     if (cut.joints[s].bonds_cut > 0) jt.lost_area += cut.joints[s].lost_area;
     if (cut.joints[s].bonds_cut == 0 && cut.joints[s].triangle_area > 0) ++jt.surfaces_without_bonds;
     jt.area_in_model += joints::area_inside_box(surfaces[s].triangles, m.box_lo, m.box_hi);

@@ -102,6 +102,7 @@ toml::table derived_table(const Model& m, const io::CaseSpec& c, double dt, doub
                              {"area_in_model", jt.area_in_model},
                              {"triangles_without_bonds", static_cast<int64_t>(jt.triangles_without_bonds)},
                              {"pooled_triangles", static_cast<int64_t>(jt.pooled_triangles)},
+                             {"kept_around_edges", static_cast<int64_t>(jt.kept_around_edges)},
                              {"lost_area", jt.lost_area}});
     d.insert("joints", std::move(jts));
   }
