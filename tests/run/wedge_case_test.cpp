@@ -126,10 +126,11 @@ TEST(WedgeCase, ReproducesTheExampleWedges) {
 // bracket lie within -2 % to +5 % of the analytic angle, the span of the offsets measured on the example
 // wedges: from 1.71 % below (largest unstable of the lift-off wedge) to 4.37 % above (the asymmetric wedge)
 // their analytic values (docs/VERIFICATION.md). The offset of the asymmetric wedge does not shrink on a finer
-// lattice and its cause is open (candidates there: the tilt of the discrete wedge on its springs, which the
-// force-only vector method leaves out, and the load path of the consolidation). Measured here: (38.0, 38.2]
-// deg, +3.3 % / +3.9 %; at d = 0.1 m (38.2, 38.4], +3.9 % / +4.4 %. One thread: six release runs of 17143
-// steps on 1516 particles, ~80 s of CPU.
+// lattice: there the wedge turns on its springs when the friction drops and a stable wedge creeps to rest
+// for longer than the builder's 0.25 s release (with 1.5 s its offset is +1.26 %). Measured here:
+// (38.0, 38.2] deg, +3.3 % / +3.9 %; at d = 0.1 m (38.2, 38.4], +3.9 % / +4.4 %. One thread: six release runs
+// of 17143 steps on 1516 particles, ~80 s of CPU.
+//
 // Without --crest-point the builder places the largest wedge that fits the box (with its margin), centred
 // across the slope face. Its particle counts are those of the model the written case builds.
 TEST(WedgeCase, DefaultPlacementFitsTheBoxAndCountsAsTheModel) {

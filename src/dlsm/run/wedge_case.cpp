@@ -33,6 +33,9 @@ constexpr double kGravity = 9.81;  // m/s^2
 // monitor's velocity at its end is below 1e-4 m/s: written as text in the case and the sweep command.
 constexpr long long kConsolidationMaxSteps = 400000;
 constexpr double kConsolidationLocalDamping = 0.8;
+// A wedge that turns on its springs as it settles can creep to rest for longer than this (the asymmetric
+// example: ~0.4 s time constant, +4.4 % at 0.25 s, +1.3 % at 1.5 s; docs/VERIFICATION.md). Kept at 0.25 s
+// for the cost of the sweeps: `--set stages.1.duration=...` lengthens one.
 constexpr double kReleaseDuration = 0.25;        // s
 constexpr double kReleaseViscousDamping = 50.0;  // 1/s
 constexpr double kMonitorInset = 0.6;    // particle sizes: the monitor's bounds inside the face and crest
