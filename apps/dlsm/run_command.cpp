@@ -111,6 +111,17 @@ int run(const RunArgs& a, const CommonOptions& common) {
       break;
   }
   std::printf("completed %lld steps (t = %.6g s); results in %s\n", r.steps, r.time, opt.out_dir.c_str());
+  if (r.contacts && !common.quiet) {
+    const double wall = r.wall_seconds > 0 ? r.wall_seconds : 1.0;
+    std::printf(
+        "contacts: %llu list builds (%llu after bond releases), %.3g s (%.1f %% of the run's %.4g s, %.3g s "
+        "per build); rebuild tests %.3g s (%.1f %%); contact forces %.3g s (%.1f %%)\n",
+        r.contact_builds, r.contact_builds_on_release, r.contact_build_seconds,
+        100 * r.contact_build_seconds / wall, r.wall_seconds,
+        r.contact_builds ? r.contact_build_seconds / static_cast<double>(r.contact_builds) : 0.0,
+        r.contact_check_seconds, 100 * r.contact_check_seconds / wall, r.contact_force_seconds,
+        100 * r.contact_force_seconds / wall);
+  }
   return kOk;
 }
 

@@ -147,14 +147,16 @@ void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
   out.push_back(dataset("contact_max_overlap", std::vector<double>{c.max_overlap}, 1));
   if (c.facing.any()) {
     const std::size_t n = m.particles.x0.size();
-    std::vector<double> fs(3 * n);
+    std::vector<double> fs(3 * n), fr(n);
     std::vector<std::uint8_t> ff(n);
     for (std::size_t i = 0; i < n; ++i) {
       for (int a = 0; a < 3; ++a) fs[3 * i + static_cast<std::size_t>(a)] = c.facing.state[i].shear[a];
       ff[i] = c.facing.state[i].flags;
+      fr[i] = c.facing.state[i].rest;
     }
     out.push_back(dataset("facing_shear", std::move(fs), 3 * n));
     out.push_back(dataset("facing_flags", std::move(ff), n));
+    out.push_back(dataset("facing_rest", std::move(fr), n));
   }
 }
 
@@ -191,7 +193,9 @@ void restore_contact_sets(const std::vector<Dataset>& d, std::size_t& k, Model& 
   if (c.facing.any()) {
     const auto& fs = std::get<std::vector<double>>(d[k++].values);
     const auto& ff = std::get<std::vector<std::uint8_t>>(d[k++].values);
-    for (std::size_t i = 0; i < ff.size(); ++i) c.facing.state[i] = ContactState{vec3_at(fs, i), ff[i], 0.0};
+    const auto& fr = std::get<std::vector<double>>(d[k++].values);
+    for (std::size_t i = 0; i < ff.size(); ++i)
+      c.facing.state[i] = ContactState{vec3_at(fs, i), ff[i], fr[i]};
   }
   c.rebuild_needed = true;
 }

@@ -35,6 +35,21 @@ ContactKinematics contact_kinematics(const Particles& p, const Contacts& c, std:
   return {n, rest_distance(c, k, r) - r, Vec3((p.v[j] - p.v[i]) * dt)};
 }
 
+// How much deeper than its particle's facing contact was at its last evaluation (0 when it was not
+// touching) a partner's overlap may be, in particle sizes. The overlap of a facing contact is measured from
+// the two particles' distances to the joint, which holds for faces that still lie on each other. A contact
+// starts either at a hand-over (the particle's last joint bond was released while its faces touched: the
+// overlap is that bond's elastic closure, which the contact carries on without a jump) or by approach from
+// apart (overlap near 0), and from step to step it changes by the particles' motion in one step; a block
+// sliding along its joint meets each next partner at the same overlap. An elastic closure of 0.05 d is a
+// normal stress of 0.05 kn d, e.g. 10 GPa for the jointed slope's kn = 400 GPa/m at d = 5 mm (1e4 times its
+// largest stress at 400 g); the hand-over tests close by 1e-4 d or less. A candidate deeper than that is not
+// across a face from the particle: it is a fragment whose faces are no longer where the joint left them, or
+// a particle nearly beside it rather than in front (the jointed slope at d = 10 mm found one at 0.61 d
+// between particles 1.0004 d apart, which as spheres did not touch: its 100 J spring exploded the
+// collapse). Such a pair meets as a sphere contact, which starts where it is and pushes in any direction.
+constexpr double kFacingDeeperAtMost = 0.05;
+
 // The facing contact of particle i (model/contacts.hpp FacingContacts): its partner (the other side's
 // particle nearest to it in the plane of its face, within one particle size aside; -1 for none), the
 // kinematics and the properties (the joint's, for the particle's area).
@@ -56,6 +71,8 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
   const Vec3 n = block_turn(i) * f.normal[i];
   const Vec3 xi = p.x0[i] + p.u[i];
   const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
+  const ContactState& s = f.state[i];  // rest: the overlap of its last evaluation, while touching
+  const double deepest = (s.touching() ? std::max(s.rest, 0.0) : 0.0) + kFacingDeeperAtMost * c.particle_size;
   double best = d2;
   std::size_t best_pair = 0;
   for (std::size_t s = f.begin[i]; s < f.begin[i + 1]; ++s) {
@@ -68,6 +85,7 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
     // from its joint (toppling) or onto another face meets the other side through sphere contacts, which
     // start without a force where they are (ContactState::rest).
     if (n.dot(block_turn(j) * f.normal[j]) > -0.97) continue;
+    if (f.gap[i] + f.gap[j] - r.dot(n) > deepest) continue;  // not across a face from i (kFacingDeeperAtMost)
     const Vec3 t = r - r.dot(n) * n;
     const double t2 = t.squaredNorm();
     if (t2 < best || (t2 == best && out.partner >= 0 && static_cast<Index>(j) < out.partner)) {
@@ -103,6 +121,7 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
     }
     const ContactResponse r = LinearCoulombContact::respond(fc.props, fc.k, f.state[i]);
     f.state[i] = r.state;
+    if (r.state.touching()) f.state[i].rest = fc.k.overlap;  // for the next partner search
     force[i] = r.force;
     overlap[i] = fc.k.overlap;
   }

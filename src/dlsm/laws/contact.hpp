@@ -41,9 +41,11 @@ inline constexpr std::uint8_t kContactApart = 4;  // seen at or beyond the conta
 struct ContactState {
   Vec3 shear = Vec3::Zero();
   std::uint8_t flags = 0;
-  // The distance the overlap is measured from (sphere contacts; 0 until touching): the contact distance,
+  // Sphere contacts: the distance the overlap is measured from (0 until touching): the contact distance,
   // or the pair's distance when it was first seen touching if that was closer (a pair that starts inside
   // the contact distance, such as two faces that stop facing each other, starts without a force).
+  // Facing contacts: the overlap of the last evaluation while touching (how deep the next partner may be:
+  // kernels/contact_forces.cpp).
   double rest = 0;
   bool touching() const { return (flags & kContactTouching) != 0; }
   bool sliding() const { return (flags & kContactSliding) != 0; }

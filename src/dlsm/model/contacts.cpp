@@ -247,6 +247,7 @@ void enable_contacts(Model& m, const ContactParams& params) {
   auto& p = m.particles;
   const double d = m.lattice.d;
   c.enabled = true;
+  c.particle_size = d;
   c.distance = params.distance * d;
   c.skin = params.skin * d;
   const double release = params.release_distance * d;

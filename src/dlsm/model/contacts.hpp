@@ -76,12 +76,16 @@ struct Contacts {
   std::vector<std::uint16_t> joint;     // per particle: the joint it faces + 1, 0 for none
   ContactList list;
   FacingContacts facing;      // empty in a model without joint bonds
+  double particle_size = 0;   // m: the lattice's d
   double facing_reach = 0;    // m: the largest centre distance of facing partners that must be listed
   double face_area = 0;       // m^2: a particle's share of a face (the lattice's volume per particle^(2/3))
   std::vector<Vec3> x_build;  // positions at the last build
   bool rebuild_needed = true;
   std::uint64_t builds = 0;
-  double build_seconds = 0;  // wall time spent building, for the bench and the summary
+  std::uint64_t builds_on_release = 0;  // of them, those a bond's release asked for (the rest: motion)
+  double build_seconds = 0;             // wall time spent building, for the bench and the summary
+  double check_seconds = 0;  // wall time of the per-step test whether to rebuild (the largest motion)
+  double force_seconds = 0;  // wall time of the contact force passes (sphere and facing), for the summary
   double max_overlap = 0;    // the largest overlap seen so far, m (kept by checkpoints)
   // The bonds by their lower particle (CSR): the partner and which bond (kind 0 continuum, k + 1 joint
   // group k; index in it), to leave out pairs an active bond joins.

@@ -367,6 +367,15 @@ RunResult Run::Impl::finish() {
   if (halted_) last_ = solver_.metrics();
   result_.steps = solver_.steps();
   result_.time = solver_.time();
+  result_.wall_seconds = elapsed();
+  if (const auto& c = model_.contacts; c.enabled) {
+    result_.contacts = true;
+    result_.contact_builds = c.builds;
+    result_.contact_builds_on_release = c.builds_on_release;
+    result_.contact_build_seconds = c.build_seconds;
+    result_.contact_check_seconds = c.check_seconds;
+    result_.contact_force_seconds = c.force_seconds;
+  }
   for (const auto& mon : out_->monitors()) result_.monitors[mon.name] = monitor_values(model_.particles, mon);
   write_summary(opt_.out_dir, summary());
   return result_;
@@ -546,7 +555,10 @@ nlohmann::json Run::Impl::contacts_json() const {
           {"released_continuum_bonds", released},
           {"released_joint_bonds", released_joint},
           {"list_builds", c.builds},
-          {"list_build_seconds", c.build_seconds}};
+          {"list_builds_on_release", c.builds_on_release},
+          {"list_build_seconds", c.build_seconds},
+          {"rebuild_check_seconds", c.check_seconds},
+          {"force_seconds", c.force_seconds}};
 }
 
 nlohmann::json Run::Impl::summary() const {

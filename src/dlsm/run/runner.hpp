@@ -63,6 +63,12 @@ struct RunResult {
   double time = 0;
   std::filesystem::path checkpoint;                       // the last checkpoint written, if any
   std::map<std::string, std::pair<Vec3, Vec3>> monitors;  // final (u, v) of every monitor
+  double wall_seconds = 0;                                // of the whole run, model build included
+  // With [contact]: the Verlet list's builds (and how many a bond's release asked for), their wall time,
+  // the per-step rebuild test's and the contact force passes' (summary.json "contacts").
+  bool contacts = false;
+  unsigned long long contact_builds = 0, contact_builds_on_release = 0;
+  double contact_build_seconds = 0, contact_check_seconds = 0, contact_force_seconds = 0;
 };
 
 // Parses a checkpoint's case with overrides and refuses overrides that would change the model

@@ -1,5 +1,6 @@
 #include "dlsm/solver/solver.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <numbers>
 
@@ -153,12 +154,19 @@ void Solver::add_contacts(std::vector<double>* magnitude) {
   // A bond released since the last build hands its pair over: the list must be built again to hold it.
   std::size_t releases = model_.bonds.releases;
   for_each_group(model_.joint_groups, [&](const auto& g) { releases += g.releases; });
-  if (releases != releases_at_build_) c.rebuild_needed = true;
-  if (contacts_need_rebuild(model_)) {
+  const bool on_release = releases != releases_at_build_;
+  if (on_release) c.rebuild_needed = true;
+  const auto t_check = std::chrono::steady_clock::now();
+  const bool rebuild = contacts_need_rebuild(model_);
+  c.check_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_check).count();
+  if (rebuild) {
+    if (on_release) ++c.builds_on_release;
     rebuild_contacts(model_);
     releases_at_build_ = releases;
   }
+  const auto t0 = std::chrono::steady_clock::now();
   add_contact_forces(model_.particles, c, dt_, magnitude);
+  c.force_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 std::vector<Sym3> Solver::particle_stress() {
