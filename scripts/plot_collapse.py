@@ -44,9 +44,11 @@ def read_csv(path):
 def gravity_of_time(res):
     """g(t) in m/s^2 over the stages (each stage's |gravity| times its ramp; t counted from its start)."""
     pieces, t0 = [], 0.0
+    gv, ramp = [0, 0, 0], {}
     for st in res["stages"]:
-        g = math.sqrt(sum(c * c for c in st.get("gravity", [0, 0, 0])))
-        ramp = st.get("gravity_ramp", {})
+        if "gravity" in st:  # a stage that sets no gravity keeps the previous one's, with its time function
+            gv, ramp = st["gravity"], st.get("gravity_ramp", {})
+        g = math.sqrt(sum(c * c for c in gv))
         dur = st["duration"]
         pieces.append((t0, t0 + dur, g, ramp.get("duration") if ramp.get("type") == "ramp" else None))
         t0 += dur
@@ -54,8 +56,9 @@ def gravity_of_time(res):
     def f(t):
         t = np.asarray(t, dtype=float)
         out = np.zeros_like(t)
-        for a, b, g, rd in pieces:
-            m = (t >= a - 1e-12) & (t <= b + 1e-12)
+        for k, (a, b, g, rd) in enumerate(pieces):
+            last = k == len(pieces) - 1
+            m = (t >= a - 1e-12) & ((t <= b + 1e-12) | last)  # past the end: the last stage's gravity
             out[m] = g * (np.minimum((t[m] - a) / rd, 1.0) if rd else 1.0)
         return out
 
@@ -156,10 +159,10 @@ def main():
     bx.legend(fontsize=7, loc="upper left")
     bo = bx.twinx()
     bo.plot(tm, h["max_overlap"] / d, "r-", lw=0.8)
-    bo.set_ylabel("largest overlap so far (d), red")
+    bo.set_ylabel("largest overlap now (d), red")
     ax.set_title(f"Jointed slope past failure, d = {1e3 * d:g} mm, large kinematics + contacts")
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, a.name + "_history.png"), dpi=100)
+    fig.savefig(os.path.join(a.out, a.name + "_history.png"), dpi=90)
     plt.close(fig)
 
     # Frames.
@@ -196,10 +199,33 @@ def main():
     for k in range(n, rows * cols):
         axs[k // cols][k % cols].axis("off")
     fig.colorbar(sc, ax=axs, shrink=0.8, label="|u| (mm), grey: initial outline")
-    fig.savefig(os.path.join(a.out, a.name + "_frames.png"), dpi=90)
+    fig.savefig(os.path.join(a.out, a.name + "_frames.png"), dpi=80, bbox_inches="tight")
     plt.close(fig)
     print("wrote", os.path.join(a.out, a.name + "_frames.png"), os.path.join(a.out, a.name + "_history.png"))
-    _ = x_foot
+    beyond = None
+    if fr:
+        x, u = read_frame(fr[-1][1])
+        import vtk
+        from vtk.util.numpy_support import vtk_to_numpy
+
+        r = vtk.vtkXMLUnstructuredGridReader()
+        r.SetFileName(fr[-1][1])
+        r.Update()
+        v = vtk_to_numpy(r.GetOutput().GetPointData().GetArray("velocity"))
+        x0 = x - u
+        body = x0[:, 2] >= zb  # the slope's particles (above the toe at the start)
+        x_end = x0[:, 0].max()
+        thrown = body & (x[:, 0] > x_end + 0.5 * d)  # past the model's end: no wall there, they fall freely
+        over = body & ~thrown
+        beyond = np.mean(x[over, 0] > x_foot)
+        print(f"last frame (t = {1e3 * fr[-1][0]:.2f} ms): {100 * beyond:.1f} % of the slope's particles in front of "
+              f"the foot of the face (x > {x_foot:.3f} m), {thrown.sum()} thrown past the model's end; lowest "
+              f"slope particle over the toe z = {x[over, 2].min():.4f} m (toe's top layer "
+              f"{x0[~body, 2].max():.4f} m)")
+        v2 = (v**2).sum(axis=1)  # equal masses: the kinetic energy's shares
+        print(f"  kinetic energy in the thrown particles {100 * v2[thrown].sum() / max(v2.sum(), 1e-300):.1f} %; "
+              f"speed of the particles over the toe: median {np.median(np.sqrt(v2[over])):.3g} m/s, 99th "
+              f"percentile {np.percentile(np.sqrt(v2[over]), 99):.3g} m/s")
 
 
 if __name__ == "__main__":

@@ -71,8 +71,9 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
   const Vec3 n = block_turn(i) * f.normal[i];
   const Vec3 xi = p.x0[i] + p.u[i];
   const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
-  const ContactState& s = f.state[i];  // rest: the overlap of its last evaluation, while touching
-  const double deepest = (s.touching() ? std::max(s.rest, 0.0) : 0.0) + kFacingDeeperAtMost * c.particle_size;
+  const ContactState& own = f.state[i];  // rest: the overlap of its last evaluation, while touching
+  const double deepest =
+      (own.touching() ? std::max(own.rest, 0.0) : 0.0) + kFacingDeeperAtMost * c.particle_size;
   double best = d2;
   std::size_t best_pair = 0;
   for (std::size_t s = f.begin[i]; s < f.begin[i + 1]; ++s) {
@@ -132,6 +133,7 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
     ++counts.touching;
     counts.sliding += f.state[i].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[i]);
+    c.max_push = std::max(c.max_push, overlap[i]);  // a facing contact pushes with all its overlap
   }
 }
 
@@ -141,7 +143,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
   auto& l = c.list;
   const std::size_t n = l.size();
   std::vector<Vec3> force(n);
-  std::vector<double> overlap(n);
+  std::vector<double> overlap(n), push(n);
   ContactCounts counts;
   if (c.facing.any()) add_facing_forces(p, c, dt, magnitude, counts);
   const auto& partner = c.facing.partner;
@@ -169,6 +171,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
       l.state[k] = ContactState{Vec3::Zero(), kContactTouching, dist};
     force[k] = r.force;
     overlap[k] = c.distance - dist;
+    push[k] = ck.overlap;
   }
   for (std::size_t k = 0; k < n; ++k) {
     if (!l.state[k].touching()) continue;
@@ -178,6 +181,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     ++counts.touching;
     counts.sliding += l.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[k]);
+    c.max_push = std::max(c.max_push, push[k]);
   }
   c.max_overlap = std::max(c.max_overlap, counts.max_overlap);
   return counts;

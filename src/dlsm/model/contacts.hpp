@@ -87,6 +87,10 @@ struct Contacts {
   double check_seconds = 0;  // wall time of the per-step test whether to rebuild (the largest motion)
   double force_seconds = 0;  // wall time of the contact force passes (sphere and facing), for the summary
   double max_overlap = 0;    // the largest overlap seen so far, m (kept by checkpoints)
+  // The largest overlap a contact has been pushed into since it started touching, m (kept by checkpoints):
+  // max_overlap less what a pair brought with it (a pair first seen inside the contact distance starts
+  // there): what the contact springs failed to hold off.
+  double max_push = 0;
   // The bonds by their lower particle (CSR): the partner and which bond (kind 0 continuum, k + 1 joint
   // group k; index in it), to leave out pairs an active bond joins.
   std::vector<std::size_t> bond_begin;

@@ -552,6 +552,8 @@ nlohmann::json Run::Impl::contacts_json() const {
           {"sliding", last_.sliding_contacts},
           {"max_interpenetration", c.max_overlap},
           {"max_interpenetration_per_d", c.max_overlap / model_.lattice.d},
+          {"max_pushed_overlap", c.max_push},
+          {"max_pushed_overlap_per_d", c.max_push / model_.lattice.d},
           {"released_continuum_bonds", released},
           {"released_joint_bonds", released_joint},
           {"list_builds", c.builds},
