@@ -11,10 +11,12 @@
 // lasts 16 ms (the crest passes the criterion below at about 19 ms) and the rest stage 0.1 ms: the debris
 // does not come to rest in CI (the full case lets it settle).
 #include <gtest/gtest.h>
+#include <omp.h>
 #include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -67,8 +69,12 @@ TEST(ExampleJointedSlopeCollapse, ColumnsToppleOntoTheToeWithoutInterpenetration
                                               "output.history_every=100"};
   RunOptions opt;
   opt.out_dir = dir;
-  Run run(io::load_case(example("jointed_slope/collapse.toml"), overrides), opt);
+  // One thread, as the other slow tests run (ctest -j2 runs two tests side by side on CI's two cores).
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
+  dlsm::Run run(io::load_case(example("jointed_slope/collapse.toml"), overrides), opt);
   const RunResult r = run.execute();
+  omp_set_num_threads(threads);
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.message;
   const Model& m = run.model();
   const auto& p = m.particles;
@@ -115,7 +121,7 @@ TEST(ExampleJointedSlopeCollapse, ColumnsToppleOntoTheToeWithoutInterpenetration
   std::size_t beyond = 0, slope_n = 0, thrown = 0;
   double mass_slope = 0, mass_toe = 0, m_slope = -1, m_toe = -1;
   bool equal_masses = true;  // the mean displacement of a body (its monitor) times its mass is then exact
-  const std::size_t toe_body = 0, slope_body = 1;
+  const std::uint16_t toe_body = 0, slope_body = 1;
   for (std::size_t i = 0; i < p.x0.size(); ++i) {
     double& mb = p.body[i] == slope_body ? m_slope : m_toe;
     if (mb < 0) mb = p.mass[i];
