@@ -40,6 +40,8 @@ Command add_bench(CLI::App& parent) {
   b->add_flag("--contacts", a->opt.contacts,
               "also detect new contacts ([contact] defaults; needs --kinematics large): on the intact block "
               "there are none to find, so this times the detection");
+  b->add_flag("--surface-correction", a->opt.surface_correction,
+              "lattice.surface_correction = true: the block's face bonds get their own laws (issue 14)");
   b->add_option("--json", a->json,
                 "also write the results to this file (JSON array, one record per thread count)")
       ->check(non_empty());

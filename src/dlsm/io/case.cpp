@@ -442,11 +442,15 @@ void read_lattice(TableReader& root, CaseSpec& c) {
   // that bonds fewer or more shells would give a lattice of another E and nu, not isotropic.
   const auto [lo, hi] = bonded_gap_range(c.lattice);
   if (!(c.lattice.gap_threshold > lo && c.lattice.gap_threshold < hi))
-    lat.fail("gap_threshold",
-             fmt::format("a number in ({:.4f}, {:.4f}) for lattice.type = \"{}\": the lattice's spring "
-                         "constants are those of its first two neighbour shells (at {:.4f} d and {:.4f} d), "
-                         "which bond when the gap is below the threshold; the third shell (at {:.4f} d) must not",
-                         lo, hi, type, 1.0, 1.0 + lo, 1.0 + hi));
+    lat.fail(
+        "gap_threshold",
+        fmt::format("a number in ({:.4f}, {:.4f}) for lattice.type = \"{}\": the lattice's spring "
+                    "constants are those of its first two neighbour shells (at {:.4f} d and {:.4f} d), "
+                    "which bond when the gap is below the threshold; the third shell (at {:.4f} d) must not",
+                    lo, hi, type, 1.0, 1.0 + lo, 1.0 + hi));
+  // Off by default: it makes E and the bending stiffness nearly independent of the particle count but the
+  // uniaxial nu 0.4-0.5 % of nu worse at nu = 0.2 and 0.25 (docs/VERIFICATION.md, "Surface correction").
+  c.lattice.surface_correction = lat.boolean_or("surface_correction", false);
   lat.finish();
 }
 

@@ -387,6 +387,7 @@ class Reader {
     return out;
   }
   bool has(const char* name) { return H5Lexists(file_, name, H5P_DEFAULT) > 0; }
+  bool has_attribute(const char* name) { return H5Aexists(file_, name) > 0; }
   template <class T>
   T attribute(const char* name) {
     if (H5Aexists(file_, name) <= 0) corrupt(fmt::format("attribute '{}' is missing", name));
@@ -463,6 +464,7 @@ void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader&
     w.attribute("last_ratio", h.clock.solver.last_ratio);
     w.attribute("particles", static_cast<long long>(m.particles.size()));
     w.attribute("run_id", h.run_id);
+    w.attribute("surface_correction", static_cast<int>(m.lattice.surface_correction));
     const auto sets = gather(m);
     // A dataset of no values (the groups of joint laws no joint uses) is not written: a checkpoint holds what
     // its model needs, the same whatever laws JointLaws lists (read_checkpoint_state accepts their absence).
@@ -500,6 +502,7 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& file) {
   h.particle_frames = read_series(r, "particle_frames");
   h.bond_frames = read_series(r, "bond_frames");
   h.run_id = r.attribute<std::uint64_t>("run_id");
+  h.surface_correction = r.has_attribute("surface_correction") && r.attribute<int>("surface_correction") != 0;
   if (h.clock.stage_index < 0 || h.clock.stage_step < 0 || h.clock.solver.steps < 0)
     r.corrupt("negative step counters");
   return h;
@@ -510,6 +513,13 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
   Reader r(file.string());
   if (r.attribute<long long>("particles") != static_cast<long long>(m.particles.x0.size()))
     r.corrupt("its particle count does not match the model rebuilt from its case");
+  if (header.surface_correction != m.lattice.surface_correction)
+    throw InputError(fmt::format(
+        "checkpoint '{}' was written with lattice.surface_correction = {} (a checkpoint without that "
+        "attribute "
+        "predates the correction), the model to restore it into has {}: expected the checkpoint's setting (a "
+        "resumed run takes it from the checkpoint, resume_case)",
+        file.string(), header.surface_correction, m.lattice.surface_correction));
   auto sets = gather(m);  // names, types and sizes the model needs
   for (auto& d : sets) {
     // A dataset the model needs no value of (the group of a joint law that no joint uses) is not written, and

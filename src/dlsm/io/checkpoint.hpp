@@ -36,6 +36,9 @@ struct CheckpointHeader {
   RunClock clock;
   std::vector<SeriesEntry> particle_frames, bond_frames;  // the .pvd series written so far
   std::uint64_t run_id = 0;  // the run whose outputs this checkpoint continues (run/output_dir.hpp)
+  // lattice.surface_correction of the model written (false in a checkpoint written before it existed): a
+  // resumed run rebuilds its model with it (resume_case), whatever the key's default is now.
+  bool surface_correction = false;
 };
 
 // Writes `file` atomically (core/atomic_file.hpp). Throws RuntimeError on any failure (the previous

@@ -18,6 +18,9 @@ struct LatticeSpec {
   LatticeType type = LatticeType::kCubic2;
   double d = 1.0;              // particle size
   double gap_threshold = 0.5;  // bond when |xB - xA| - d < gap_threshold * d
+  // Stiffen the springs of the bonds that lie in a free face (model/surface.hpp, issue 14). Off here (a model
+  // built in code is the paper's plain DLSM); the case key lattice.surface_correction has its own default.
+  bool surface_correction = false;
 };
 
 // Lattice constants derived from the type and the particle size.

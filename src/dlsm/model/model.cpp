@@ -15,6 +15,7 @@
 #include "dlsm/model/bond_search.hpp"
 #include "dlsm/model/moments.hpp"
 #include "dlsm/model/slabs.hpp"
+#include "dlsm/model/surface.hpp"
 
 namespace dlsm {
 
@@ -35,9 +36,14 @@ void Model::update_materials() {
     for (std::size_t k = 0; k < table.size(); ++k) {
       const auto& a = materials[static_cast<std::size_t>(law_pairs[k].first)];
       const auto& b = materials[static_cast<std::size_t>(law_pairs[k].second)];
-      const double w = law_pairs[k].weight;
-      table[k] = Law::between(w * spring_stiffness(a.E, a.nu, constants.alpha), std::get<P>(a.law),
-                              w * spring_stiffness(b.E, b.nu, constants.alpha), std::get<P>(b.law));
+      const auto& pair = law_pairs[k];
+      // Off the free faces kn_factor = 1 and ks_added = 0 exactly: kn * 1.0 and ks + kn * 0.0 are kn and ks,
+      // the springs of a bulk bond bit for bit.
+      auto springs = [&](const Material& mat) {
+        const SpringStiffness s = spring_stiffness(mat.E, mat.nu, constants.alpha);
+        return pair.weight * SpringStiffness{s.kn * pair.kn_factor, s.ks + s.kn * pair.ks_added};
+      };
+      table[k] = Law::between(springs(a), std::get<P>(a.law), springs(b), std::get<P>(b.law));
     }
   });
   auto& p = particles;
@@ -351,6 +357,11 @@ Model build_model(const LatticeSpec& lattice, std::vector<Material> materials, s
   m.laws = continuum_law_table(m.materials, m.law_pairs.size());
   m.update_materials();
   if (!m.joints.empty()) cut_joints(m);
+  if (lattice.surface_correction) {
+    apply_surface_correction(m);
+    m.laws = continuum_law_table(m.materials, m.law_pairs.size());
+    m.update_materials();
+  }
   m.update_joint_laws();
   slab_bonds(m.bonds, p.size());
   for_each_group(m.joint_groups, [&](auto& g) { slab_joint_bonds(g, p.size()); });

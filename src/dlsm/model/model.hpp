@@ -38,10 +38,14 @@ struct Body {
 };
 
 // A continuum law of a model: the bonds between materials a <= b whose springs carry the lattice's weight w
-// (LatticeKind::spring_weight: 1, or 2/3 for the second neighbours of bcc).
+// (LatticeKind::spring_weight: 1, or 2/3 for the second neighbours of bcc), with the surface correction of
+// the bonds that lie in a free face (lattice.surface_correction, model/surface.hpp): each material's springs
+// kn, ks become kn_factor kn, ks + ks_added kn (1 and 0 off the faces).
 struct LawPair {
   int first = 0, second = 0;
   double weight = 1.0;
+  double kn_factor = 1.0;
+  double ks_added = 0.0;
   auto operator<=>(const LawPair&) const = default;
 };
 

@@ -63,6 +63,7 @@ long long meminfo_bytes(const char* key) {
 
 Model build_block(const BenchOptions& o, int& planes) {
   LatticeSpec lattice;  // cubic II, d = 1
+  lattice.surface_correction = o.surface_correction;
   Material rock;
   rock.name = "rock";
   rock.E = 1e9;

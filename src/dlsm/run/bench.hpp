@@ -23,6 +23,7 @@ struct BenchOptions {
   std::string kernel;        // kernel to run (kernels/dispatch.hpp); empty: the active one
   std::string kinematics = "small";  // solver.kinematics: "small" or "large" (kernels/large.hpp)
   bool contacts = false;             // contact detection with the [contact] defaults (needs "large")
+  bool surface_correction = false;   // lattice.surface_correction (model/surface.hpp)
 };
 
 struct BenchRecord {
@@ -38,13 +39,13 @@ struct BenchRecord {
   int threads = 0;       // omp_get_max_threads() during the run
   int repeat = 0;
   bool contacts = false;
-  long long contact_builds = 0;      // Verlet list builds in the timed steps (contacts)
-  double contact_build_seconds = 0;  // their wall time
+  long long contact_builds = 0;            // Verlet list builds in the timed steps (contacts)
+  double contact_build_seconds = 0;        // their wall time
   double contact_first_build_seconds = 0;  // the first build's (in the warm-up step)
-  long long touching_contacts = 0;   // at the end
-  double dt = 0;                     // time step, s
-  double build_seconds = 0;          // build_model wall time (once, shared by all records)
-  double seconds = 0;                // best wall time of the step loop alone
+  long long touching_contacts = 0;         // at the end
+  double dt = 0;                           // time step, s
+  double build_seconds = 0;                // build_model wall time (once, shared by all records)
+  double seconds = 0;                      // best wall time of the step loop alone
   double seconds_per_step = 0;
   double particle_steps_per_second = 0;
   double bond_steps_per_second = 0;

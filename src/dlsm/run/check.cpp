@@ -2,9 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <sstream>
 
+#include "dlsm/core/log.hpp"
 #include "dlsm/run/diagnostics.hpp"
 #include "dlsm/run/runner.hpp"
 #include "dlsm/run/stages.hpp"
@@ -28,7 +31,80 @@ std::string hms(double s) {
   return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
 }
 
+// Cantilever tip deflection against Timoshenko (examples/bending/cantilever.toml, L/h = 10, nu = 0.2),
+// relative error at n particles through the depth, measured by scripts/bending_table.py
+// (docs/VERIFICATION.md, "Bending"): plain DLSM and with the surface correction.
+struct BendingError {
+  double n, plain, corrected;
+};
+constexpr BendingError kBendingErrors[] = {
+    {2, 1.0, 0.5}, {4, 0.5, 0.2}, {6, 0.3, 0.1}, {10, 0.2, 0.05}, {20, 0.1, 0.02}};
+
 }  // namespace
+
+double particles_for_bending(bool corrected) {
+  auto err = [&](const BendingError& e) { return std::abs(corrected ? e.corrected : e.plain); };
+  // The error falls as a power of n between two measured depths: log-log interpolation.
+  const auto* prev = std::begin(kBendingErrors);
+  if (err(*prev) <= kBendingTolerance) return prev->n;
+  for (const auto* e = prev + 1; e != std::end(kBendingErrors); prev = e++)
+    if (err(*e) <= kBendingTolerance) {
+      const double p = std::log(err(*prev) / err(*e)) / std::log(e->n / prev->n);
+      return prev->n * std::pow(err(*prev) / kBendingTolerance, 1.0 / p);
+    }
+  const auto& last = *(std::end(kBendingErrors) - 1);
+  return last.n * err(last) / kBendingTolerance;  // beyond the table: as 1/n
+}
+
+std::vector<std::string> resolution_warnings(const Model& m, const io::CaseSpec& c) {
+  std::vector<std::string> out;
+  const double d = m.lattice.d;
+  const bool corrected = m.lattice.surface_correction;
+  const double need = particles_for_bending(corrected);
+  const char* axes = "xyz";
+  for (const auto& b : m.bodies) {
+    // Thickness in particle sizes: the extent of the body's particles plus one cell.
+    int thin = 0;
+    double t = kInf;
+    for (int a = 0; a < 3; ++a) {
+      const double ta = (b.hi[a] - b.lo[a]) / d + 1.0;
+      if (ta < t) {
+        t = ta;
+        thin = a;
+      }
+    }
+    if (t < need - 1e-9)
+      out.push_back(fmt::format(
+          "body '{}' is {:.3g} particles thick along {} ({:.4g} m at lattice.particle_size = {:.4g} m): bent "
+          "across that thickness it deflects more than {:.0f} % beyond beam theory below {:.3g} particles "
+          "(cantilever, {}, docs/VERIFICATION.md \"Bending\"); lattice.particle_size <= {:.4g} m meets it",
+          b.name, t, axes[thin], t * d, d, 100 * kBendingTolerance, need,
+          corrected ? "lattice.surface_correction = true" : "plain DLSM, lattice.surface_correction = false",
+          t * d / std::ceil(need)));
+  }
+  // Joint sets: the columns between two joints have joint faces, which the correction leaves alone.
+  const double need_joint = particles_for_bending(false);
+  if (const auto* joints = c.input["joints"].as_array())
+    for (const auto& node : *joints) {
+      const auto* jt = node.as_table();
+      if (!jt) continue;
+      const auto spacing = (*jt)["set"]["spacing"].value<double>();
+      if (!spacing) continue;
+      const double n = *spacing / d;
+      if (n < need_joint - 1e-9)
+        out.push_back(fmt::format(
+            "joint set '{}': its spacing {:.4g} m is {:.3g} particle sizes (lattice.particle_size = {:.4g} "
+            "m), "
+            "and a column between two of its joints bent across its thickness deflects more than {:.0f} % "
+            "beyond beam theory below {:.3g} particles (cantilever, plain DLSM: the surface correction does "
+            "not stiffen joint faces, docs/VERIFICATION.md \"Bending\"); lattice.particle_size <= {:.4g} m "
+            "meets it",
+            (*jt)["name"].value_or(std::string("?")), *spacing, n, d, 100 * kBendingTolerance, need_joint,
+            *spacing / std::ceil(need_joint)));
+    }
+  for (const auto& w : out) log::warn("{}", w);
+  return out;
+}
 
 CheckReport check_case(const io::CaseSpec& c) {
   Model model = build_case_model(c);
@@ -36,6 +112,7 @@ CheckReport check_case(const io::CaseSpec& c) {
   const TimeStep ts = choose_time_step(model, c);
   CheckReport r;
   r.derived = derived_table(model, c, ts.dt, ts.stable);
+  r.resolution = resolution_warnings(model, c);
   r.dt = ts.dt;
   r.measured_steps = 5;
   r.seconds_per_step = seconds_per_step(model, ts.dt, c.kinematics, r.measured_steps);

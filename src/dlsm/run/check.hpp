@@ -26,7 +26,20 @@ struct CheckReport {
   double seconds_per_step = 0;  // measured on the model (a few steps after a warm-up)
   int measured_steps = 0;
   std::vector<StageEstimate> stages;
+  std::vector<std::string> resolution;  // resolution_warnings, also logged as warnings
 };
+
+// The bending error of a cantilever against Timoshenko beam theory, as measured (docs/VERIFICATION.md,
+// "Bending", scripts/bending_table.py), and the particle count through a thickness below which it exceeds
+// kBendingTolerance, with the surface correction (corrected = true) or without.
+inline constexpr double kBendingTolerance = 0.10;
+double particles_for_bending(bool corrected);
+
+// Warnings about thin parts of the model (issue 14): a body thinner than particles_for_bending() particles
+// along an axis, and a joint set whose spacing is below that many particle sizes (the columns between its
+// joints: their faces are joints, which the surface correction leaves alone, so the plain figure applies);
+// each says what lattice.particle_size would meet it.
+std::vector<std::string> resolution_warnings(const Model& model, const io::CaseSpec& c);
 
 // Throws InputError as run_case would before its first step.
 CheckReport check_case(const io::CaseSpec& c);

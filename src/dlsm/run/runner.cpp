@@ -82,7 +82,11 @@ io::CaseSpec resume_case(const io::CheckpointHeader& header, const std::vector<s
       throw InputError(
           fmt::format("--set changes stage {} ('stages[{}]'), which checkpoint '{}' has already {}", k + 1, k,
                       checkpoint_name, k + 1 == started && header.clock.stage_step > 0 ? "started" : "run"));
-  return io::parse_case(std::move(input), header.base_dir);
+  io::CaseSpec c = io::parse_case(std::move(input), header.base_dir);
+  // The model of the checkpoint, with the correction it was written with (a checkpoint older than the key
+  // was written without it, whatever the key's default is now).
+  c.lattice.surface_correction = header.surface_correction;
+  return c;
 }
 
 void validate_selections(const Model& model, const CaseSpec& c) {
