@@ -7,7 +7,7 @@ the plot docs/img/bending.png. The analytic deflections are computed here from t
 input of each run (resolved.toml); the formulas and the modelling of the supports are in the case files.
 
     /usr/bin/python3 scripts/bending_table.py [--dlsm build/release/apps/dlsm/dlsm] [--depths 2,4,6,10,20]
-        [--threads 2] [--cases cantilever,simply_supported]
+        [--threads 2] [--cases cantilever,simply_supported,slope_column] [--reuse]
 """
 import argparse
 import json
@@ -27,6 +27,8 @@ def kappa(nu):
 
 
 def overrides(case, n, correction):
+    if case == "slope_column":   # the example's d = 2 mm (5 particles across its 10 mm)
+        return [f"lattice.surface_correction={'true' if correction else 'false'}"]
     d = H / n
     s = [f"lattice.particle_size={d!r}", f"lattice.surface_correction={'true' if correction else 'false'}"]
     if case == "simply_supported":
@@ -46,6 +48,18 @@ def analytic(case, inp, d):
     A, I, G = b * h, b * h**3 / 12, E / (2 * (1 + nu))
     q = rho * g * A
     k_ = kappa(nu)
+    if case == "slope_column":
+        # Vertical column, lateral load along x, bending across its x width h, plane strain (y faces fixed).
+        h = box["max"][0] - box["min"][0]
+        b = box["max"][1] - box["min"][1]
+        g = inp["stages"][0]["gravity"][0]
+        A, I = b * h, b * h**3 / 12
+        Ep = E / (1 - nu**2)
+        clamp = inp["stages"][0]["fix"][0]["region"]["max"][2] - d / 2
+        Lc = box["max"][2] - d / 2 - clamp
+        P = rho * g * A * d
+        return sum(P * (k * d)**2 * (3 * Lc - k * d) / (6 * Ep * I) + P * (k * d) / (5 / 6 * G * A)
+                   for k in range(1, round(Lc / d) + 1))
     if case == "cantilever":
         # Clamped at the centres of the last fixed layer (docs/CONVENTIONS.md: a prescribed layer acts at its
         # particles' centres), the weight of each free layer a point load at its centre, the tip at the last.
@@ -63,8 +77,10 @@ def analytic(case, inp, d):
     return 5 * q * span**4 / (384 * E * I) + q * span**2 / (8 * k_ * G * A)
 
 
-def run(dlsm, case, n, correction, threads, out):
+def run(dlsm, case, n, correction, threads, out, reuse=False):
     out.mkdir(parents=True, exist_ok=True)
+    if reuse and (out / "summary.json").exists():
+        return result(case, out)
     cmd = [dlsm, "run", str(ROOT / "examples" / "bending" / f"{case}.toml"), "-q", "--threads", str(threads),
            "--out", str(out), "--force"]
     for s in overrides(case, n, correction):
@@ -72,11 +88,16 @@ def run(dlsm, case, n, correction, threads, out):
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
         sys.exit(f"{' '.join(cmd)} failed ({r.returncode}):\n{r.stdout}\n{r.stderr}")
+    return result(case, out)
+
+
+def result(case, out):
     summary = json.loads((out / "summary.json").read_text())
     inp = tomllib.loads((out / "resolved.toml").read_text())
-    name = "tip" if case == "cantilever" else "mid"
-    w = -summary["monitors"][name]["uz"]
-    return w, analytic(case, inp, H / n), summary["steps"], " ".join(f"--set '{s}'" for s in overrides(case, n, correction))
+    name = "mid" if case == "simply_supported" else "tip"
+    w = (summary["monitors"][name]["ux"] if case == "slope_column" else -summary["monitors"][name]["uz"])
+    d = inp["lattice"]["particle_size"]
+    return w, analytic(case, inp, d), summary["steps"]
 
 
 def main():
@@ -86,20 +107,24 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cases", default="cantilever,simply_supported")
     ap.add_argument("--out", default=str(ROOT / "results" / "bending"))
+    ap.add_argument("--reuse", action="store_true", help="take the runs whose summary.json exists from --out")
     a = ap.parse_args()
     depths = [int(x) for x in a.depths.split(",")]
     cases = a.cases.split(",")
     out = pathlib.Path(a.out)
     rows, data = [], {}
     for case in cases:
-        for n in depths:
+        for n in ([5] if case == "slope_column" else depths):
             res = {}
             for corr in (False, True):
-                res[corr] = run(a.dlsm, case, n, corr, a.threads, out / f"{case}_n{n}_{'on' if corr else 'off'}")
-            w_off, ref, _, _ = res[False]
-            w_on, _, steps, _ = res[True]
+                res[corr] = run(a.dlsm, case, n, corr, a.threads, out / f"{case}_n{n}_{'on' if corr else 'off'}",
+                                a.reuse)
+            w_off, ref, _ = res[False]
+            w_on, _, steps = res[True]
             data.setdefault(case, []).append((n, w_off / ref - 1, w_on / ref - 1))
-            rows.append(f"| {case.replace('_', ' ')}, {n} through the depth (d = {H / n:.4g} m) | {ref:.5g} m "
+            what = ("one column of 3.5, 5 across (d = 2 mm)" if case == "slope_column"
+                    else f"{case.replace('_', ' ')}, {n} through the depth (d = {H / n:.4g} m)")
+            rows.append(f"| {what} | {ref:.5g} m "
                         f"| {w_off:.5g} m ({100 * (w_off / ref - 1):+.1f} %) | {w_on:.5g} m "
                         f"({100 * (w_on / ref - 1):+.1f} %) |")
             print(rows[-1], flush=True)
@@ -107,6 +132,8 @@ def main():
             "|---|---|---|---|\n")
     (out / "table.md").write_text(head + "\n".join(rows) + "\n")
     print(head + "\n".join(rows))
+    if not any(c != "slope_column" for c in cases):
+        return
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -115,7 +142,7 @@ def main():
         print("matplotlib not found: no plot (run with /usr/bin/python3)")
         return
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for case, style in zip(cases, ("o", "s")):
+    for case, style in zip([c for c in cases if c != "slope_column"], ("o", "s")):
         ns = [r[0] for r in data[case]]
         ax.plot(ns, [100 * r[1] for r in data[case]], style + "--", label=f"{case.replace('_', ' ')}, plain DLSM")
         ax.plot(ns, [100 * r[2] for r in data[case]], style + "-", label=f"{case.replace('_', ' ')}, corrected")

@@ -22,6 +22,9 @@ TEST(Invariance, ThreadCountDoesNotChangeResults) {
       {"uniaxial/uniaxial.toml", "--set lattice.particle_size=1.0 --set output.history_every=10"},
       {"pwave/pwave.toml", "--set 'bodies[0].box.max=[1.0,1.0,6.0]' --set stages.0.duration=0.001"},
       {"jointed_block/jointed_block.toml", "--set lattice.particle_size=1.0 --set output.history_every=10"},
+      // With the surface correction (issue 14): the corrected face bonds of a jointed block.
+      {"jointed_block/jointed_block.toml",
+       "--set lattice.particle_size=1.0 --set output.history_every=10 --set lattice.surface_correction=true"},
       {"jointed_block/jointed_block.toml",
        "--set lattice.particle_size=1.0 --set output.history_every=10 --set solver.kinematics=large"},
   };

@@ -24,12 +24,15 @@ struct Probe {
 const Probe kIntact{testing::example("uniaxial/uniaxial.toml"),
                     "--set lattice.particle_size=1.0 --set output.history_every=10", 520};
 const Probe kJointed{std::string(DLSM_SOURCE_DIR) + "/tests/data/restart_sliding.toml", "", 400};
+// With the surface correction (issue 14): its face bonds' laws are rebuilt with the model from the
+// checkpoint's case and its recorded setting.
+const Probe kIntactCorrected{kIntact.file, kIntact.extra + " --set lattice.surface_correction=true", 520};
 // The same in large kinematics (kernels/large.hpp): its rotations and stretches are recomputed from the
 // displacements, so the checkpoint's state is all it needs.
 const Probe kJointedLarge{kJointed.file, "--set solver.kinematics=large", 400};
 
 TEST(Restart, StopHalfwayAndResumeIsBitwiseIdentical) {
-  for (const Probe* p : {&kIntact, &kJointed, &kJointedLarge}) {
+  for (const Probe* p : {&kIntact, &kIntactCorrected, &kJointed, &kJointedLarge}) {
     for (int threads : {1, 2}) {
       const std::string t = " -q --threads " + std::to_string(threads) + " ";
       const auto full = temp_dir("full"), part = temp_dir("part");
@@ -45,7 +48,7 @@ TEST(Restart, StopHalfwayAndResumeIsBitwiseIdentical) {
           run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "'" + t, part / "log2");
       ASSERT_EQ(res.exit_code, 0) << res.output;
       expect_same_run(full, part);
-      if (p != &kIntact) {
+      if (p != &kIntact && p != &kIntactCorrected) {
         const auto s = summary(full);
         // The probe must exercise the histories that a checkpoint has to carry.
         EXPECT_GT(s["global"]["broken_continuum_bonds"].get<int>(), 0);
