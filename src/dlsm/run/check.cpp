@@ -38,7 +38,7 @@ struct BendingError {
   double n, plain, corrected;
 };
 constexpr BendingError kBendingErrors[] = {
-    {2, 1.0, 0.5}, {4, 0.5, 0.2}, {6, 0.3, 0.1}, {10, 0.2, 0.05}, {20, 0.1, 0.02}};
+    {2, 1.580, 0.394}, {4, 0.528, 0.109}, {6, 0.303, 0.055}, {10, 0.160, 0.020}};
 
 }  // namespace
 
