@@ -107,7 +107,8 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--cases", default="cantilever,simply_supported")
     ap.add_argument("--out", default=str(ROOT / "results" / "bending"))
-    ap.add_argument("--reuse", action="store_true", help="take the runs whose summary.json exists from --out")
+    ap.add_argument("--reuse", action="store_true",
+                    help="no new runs: the table and plot of the runs in --out that have a summary.json")
     a = ap.parse_args()
     depths = [int(x) for x in a.depths.split(",")]
     cases = a.cases.split(",")
@@ -116,6 +117,9 @@ def main():
     for case in cases:
         for n in ([5] if case == "slope_column" else depths):
             res = {}
+            dirs = [out / f"{case}_n{n}_{'on' if c else 'off'}" for c in (False, True)]
+            if a.reuse and not all((x / "summary.json").exists() for x in dirs):
+                continue   # --reuse: only the runs already made
             for corr in (False, True):
                 res[corr] = run(a.dlsm, case, n, corr, a.threads, out / f"{case}_n{n}_{'on' if corr else 'off'}",
                                 a.reuse)
@@ -138,17 +142,21 @@ def main():
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        import matplotlib.ticker
     except ImportError:
         print("matplotlib not found: no plot (run with /usr/bin/python3)")
         return
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for case, style in zip([c for c in cases if c != "slope_column"], ("o", "s")):
+        if case not in data:
+            continue
         ns = [r[0] for r in data[case]]
         ax.plot(ns, [100 * r[1] for r in data[case]], style + "--", label=f"{case.replace('_', ' ')}, plain DLSM")
         ax.plot(ns, [100 * r[2] for r in data[case]], style + "-", label=f"{case.replace('_', ' ')}, corrected")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xscale("log")
     ax.set_xticks(depths)
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xticklabels([str(n) for n in depths])
     ax.set_xlabel("particles through the depth")
     ax.set_ylabel("deflection error vs Timoshenko (%)")
