@@ -14,8 +14,9 @@ ctest --preset ci
 
 start=$SECONDS
 # The asan test preset runs the unit and verification tiers (labels); the example and slow runs are left out,
-# and two long contact runs (the regime chart's eight blocks, the table drop: 460 s and 100 s under the
-# sanitizers) whose code paths the other Contacts.* tests exercise under them too.
+# and three long runs whose code paths other tests exercise under the sanitizers too: the regime chart's
+# eight blocks and the table drop (Contacts.*, 460 s and 100 s under the sanitizers) and the free block
+# turned by 90 degrees (LargeKinematics.*, 318 s, the last test to finish).
 cmake --preset asan
 cmake --build --preset asan -j "$(nproc)"
 ctest --preset asan -j "$(nproc)"
