@@ -27,6 +27,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from plot_slope import outline  # noqa: E402  (the same cross-section as the 3.5 plots)
 
 G = 9.81
 
@@ -82,17 +83,6 @@ def read_frame(path):
     x = vtk_to_numpy(g.GetPoints().GetData())
     u = vtk_to_numpy(g.GetPointData().GetArray("displacement"))
     return x, u
-
-
-def outline(res):
-    toe = res["bodies"][0]["box"]
-    slope = res["bodies"][1]
-    hs = slope["halfspaces"][0]
-    p, n = hs["point"], hs["normal"]
-    x0, x1 = toe["min"][0], toe["max"][0]
-    z0, zt, z1 = toe["min"][2], toe["max"][2], slope["box"]["max"][2]
-    x_at = lambda z: p[0] - n[2] * (z - p[2]) / n[0]  # noqa: E731
-    return np.array([[x0, z0], [x1, z0], [x1, zt], [x_at(zt), zt], [x_at(z1), z1], [x0, z1], [x0, z0]])
 
 
 def main():
