@@ -314,17 +314,12 @@ void assign_material_pairs(Model& m) {
     int c = m.bodies[p.body[static_cast<std::size_t>(m.bonds.j[e])]].material;
     if (a > c) std::swap(a, c);
     const LawPair key{a, c, spring_weight(m.lattice, m.bonds.directions[m.bonds.dir[e]].l)};
-    auto it = law_of.find(key);
-    if (it == law_of.end()) {
-      if (law_of.size() >= 255)
-        throw InputError(fmt::format(
-            "the bodies bond {} or more pairs of materials (a pair for each two materials in contact, two "
-            "for a bcc lattice: nearest and second neighbours); expected at most 254 (use fewer materials)",
-            law_of.size() + 1));
-      it = law_of.emplace(key, static_cast<std::uint8_t>(m.law_pairs.size())).first;
-      m.law_pairs.push_back(key);
-    }
-    m.bonds.law[e] = it->second;
+    m.bonds.law[e] = law_pair_index(m.law_pairs, law_of, key, [](std::size_t count) {
+      return fmt::format(
+          "the bodies bond {} or more pairs of materials (a pair for each two materials in contact, two "
+          "for a bcc lattice: nearest and second neighbours); expected at most 254 (use fewer materials)",
+          count);
+    });
   }
 }
 

@@ -1,11 +1,14 @@
 // The model: lattice, materials, bodies, particles, continuum bonds and their laws, joints and their bonds.
 #pragma once
 
+#include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <variant>
 #include <vector>
 
+#include "dlsm/core/error.hpp"
 #include "dlsm/core/params.hpp"
 #include "dlsm/lattice/lattice.hpp"
 #include "dlsm/laws/law_list.hpp"
@@ -48,6 +51,20 @@ struct LawPair {
   double ks_added = 0.0;
   auto operator<=>(const LawPair&) const = default;
 };
+
+// Law index of `key` in `pairs` (Model::law_pairs), appended if new; `index` maps the pairs already there to
+// their indices. A new pair beyond the 8-bit law index's 254 throws InputError(too_many(count)), count the
+// number of pairs it would make.
+template <class Message>
+std::uint8_t law_pair_index(std::vector<LawPair>& pairs, std::map<LawPair, std::uint8_t>& index,
+                            const LawPair& key, Message&& too_many) {
+  if (const auto it = index.find(key); it != index.end()) return it->second;
+  if (index.size() >= 255) throw InputError(too_many(index.size() + 1));
+  const auto k = static_cast<std::uint8_t>(pairs.size());
+  index.emplace(key, k);
+  pairs.push_back(key);
+  return k;
+}
 
 // The continuum law values of a model, one per material pair (and spring weight) present in the bonds, of the
 // one law every material uses: std::variant<std::vector<L>...> over ContinuumLaws. Loops over the bonds visit

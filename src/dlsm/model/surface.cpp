@@ -201,18 +201,13 @@ void apply_surface_correction(Model& m) {
     LawPair key = m.law_pairs[m.bonds.law[e]];
     key.kn_factor = factor[e].kn;
     key.ks_added = factor[e].ks;
-    auto it = law_of.find(key);
-    if (it == law_of.end()) {
-      if (law_of.size() >= 255)
-        throw InputError(fmt::format(
-            "lattice.surface_correction = true: the corrected face bonds need more than 254 continuum laws "
-            "(pairs of materials times distinct surface factors; {} so far); expected at most 254 (use fewer "
-            "materials, or lattice.surface_correction = false)",
-            law_of.size() + 1));
-      it = law_of.emplace(key, static_cast<std::uint8_t>(m.law_pairs.size())).first;
-      m.law_pairs.push_back(key);
-    }
-    m.bonds.law[e] = it->second;
+    m.bonds.law[e] = law_pair_index(m.law_pairs, law_of, key, [](std::size_t count) {
+      return fmt::format(
+          "lattice.surface_correction = true: the corrected face bonds need more than 254 continuum laws "
+          "(pairs of materials times distinct surface factors; {} so far); expected at most 254 (use fewer "
+          "materials, or lattice.surface_correction = false)",
+          count);
+    });
   }
 }
 
