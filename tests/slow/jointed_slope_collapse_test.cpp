@@ -104,13 +104,17 @@ TEST(ExampleJointedSlopeCollapse, ColumnsToppleOntoTheToeWithoutInterpenetration
   EXPECT_GT(h.at(kc, "A.ux"), 0.0);
   const std::size_t last = h.rows() - 1;
 
-  // 2. No interpenetration by the contacts: no contact was pushed deeper than half a particle size from
-  //    where it started touching (the bound of the block-drop tests; two particles pushed d / 2 into each
-  //    other would have passed into each other's lattice cell). The closest approach of any touching pair
-  //    (max_interpenetration, d minus its distance) is printed: it also holds what a pair brought with it
-  //    when it was handed over (docs/VERIFICATION.md: a joint bond nearly parallel to its joint releases
-  //    after a slip of 0.5 d, its particles then 0.5 d closer than d), which no contact can undo.
-  const double pushed = m.contacts.max_push / d, closest = m.contacts.max_overlap / d;
+  // 2. No interpenetration: no pair of touching particles passed more than half a particle size into each
+  //    other (the bound of the block-drop tests; d / 2 would put one into the other's lattice cell). A pair
+  //    that faces one joint from its two sides is measured across the joint's faces, the others between
+  //    centres (max_interpenetration, kernels/contact_forces.cpp): particles lie within a few hundredths of
+  //    d of an oblique joint, and two of them sliding past each other along it come closer than d while
+  //    their joint bonds hold the faces apart. Also bounded, by the same d / 2: how far a contact was pushed
+  //    in from where it started touching (a pair handed over from a bond starts where the bond left it).
+  //    The closest approach of any two centres (max_centre_overlap, d minus the distance) is printed.
+  const double pushed = m.contacts.max_push / d, deepest = m.contacts.max_overlap / d,
+               centres = m.contacts.max_centre_overlap / d;
+  EXPECT_LT(deepest, 0.5);
   EXPECT_LT(pushed, 0.5);
 
   // 3. Nothing fell into the base: every particle of the slope above the toe's footprint stays above the
@@ -166,15 +170,16 @@ TEST(ExampleJointedSlopeCollapse, ColumnsToppleOntoTheToeWithoutInterpenetration
 
   std::printf(
       "jointed slope collapse d=%.3f: %lld steps, %.1f s; collapse (A down > H/10) at t = %.2f ms, %.1f g "
-      "(gravity held from %.1f ms); end t = %.2f ms: A ux %.4g m uz %.4g m; deepest push %.3f d, closest "
-      "approach %.3f d; contacts %g; slope particles beyond the foot %zu of %zu, thrown past the model's end "
+      "(gravity held from %.1f ms); end t = %.2f ms: A ux %.4g m uz %.4g m; interpenetration %.3f d, "
+      "deepest push %.3f d, closest centres d - %.3f d; contacts %g; slope particles beyond the foot %zu of "
+      "%zu, thrown past the model's end "
       "%zu; lowest slope particle over the toe %.4g m, toe's top layer %.4g m; potential energy released "
       "since the hold %.4g J, kinetic + stored "
       "energy gained %.4g J (largest excess over the released %.3g J); list builds %llu (%llu on release), "
       "%.3g s; contact forces %.3g s\n",
       d, r.steps, r.wall_seconds, 1e3 * t_c, gravity_at(in, t_c) / kG, 1e3 * t_hold, 1e3 * h.at(last, "time"),
-      h.at(last, "A.ux"), h.at(last, "A.uz"), pushed, closest, h.at(last, "contacts"), beyond, slope_n,
-      thrown, slope_low, toe_top, released, energy(last) - energy(k0), worst, r.contact_builds,
+      h.at(last, "A.ux"), h.at(last, "A.uz"), deepest, pushed, centres, h.at(last, "contacts"), beyond,
+      slope_n, thrown, slope_low, toe_top, released, energy(last) - energy(k0), worst, r.contact_builds,
       r.contact_builds_on_release, r.contact_build_seconds, r.contact_force_seconds);
   std::filesystem::remove_all(dir);
 }

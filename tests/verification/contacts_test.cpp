@@ -486,13 +486,17 @@ double rigid_toppling_time(const Particles& p, const std::vector<Index>& set, co
   return sum / (3.0 * n);
 }
 
-InclineRun run_incline(const Incline& c, double duration, double settle_damping = 0.0) {
+// d: the particle size (the block's b = nb d, h = nh d); come_to_rest: after toppling, a damped stage in
+// which the block comes to rest where it landed; stiffer: a factor on the rock's E and the joint's kn (the
+// rigid block on a rigid incline is their limit).
+InclineRun run_incline(const Incline& c, double duration, double d_particle = kInclineD,
+                       bool come_to_rest = true, double stiffer = 1.0) {
   LatticeSpec lat;
-  lat.d = kInclineD;
+  lat.d = d_particle;
   const double d = lat.d, b = c.nb * d, h = c.nh * d, width = 2 * d;
   Joint jt;
   jt.name = "incline";
-  const double knj = 4e8;  // per unit area, about the rock's E / d
+  const double knj = 4e8 * stiffer;  // per unit area, about the rock's E / d at d = 0.25 m
   // URD (incremental Coulomb shear, no dilation): the paper's Mohr-Coulomb joint caps the total shear
   // deformation, which is not dissipative under a rocking normal load (a resting block on it gains energy
   // without damping); the URD law unloads along its elastic branch.
@@ -505,7 +509,7 @@ InclineRun run_incline(const Incline& c, double duration, double settle_damping 
   jt.surfaces = joints::joint_set("incline", 0.0, 0.0, Vec3(0, 0, 2 * d), 100.0, Vec3(0, 0, 0),
                                   Vec3(length, width, 2 * d + h));
   const double x0 = std::round(0.5 * h / d) * d;  // the block's faces between lattice sites
-  Model m = build_model(lat, {testing::rock_material(1e8, 0.2)},
+  Model m = build_model(lat, {testing::rock_material(1e8 * stiffer, 0.2)},
                         {box("incline", Vec3(0, 0, 0), Vec3(length, width, 2 * d)),
                          box("block", Vec3(x0, 0, 2 * d), Vec3(x0 + b, width, 2 * d + h))},
                         {jt});
@@ -527,7 +531,7 @@ InclineRun run_incline(const Incline& c, double duration, double settle_damping 
   solver.set_conditions(cond);
   while (solver.time() < 0.2) solver.step();
   cond.gravity = 9.81 * Vec3(std::sin(a), 0, -std::cos(a));  // downslope is +x
-  cond.damping.local = settle_damping;
+  cond.damping.local = 0.0;
   solver.set_conditions(cond);
   const double t_release = solver.time();
   // The upslope edge's bottom and top particles, and the downslope bottom one (the pivot of toppling).
@@ -568,11 +572,12 @@ InclineRun run_incline(const Incline& c, double duration, double settle_damping 
     if (r.time_to_45 < 0 && rotation() >= 45.0) {
       r.time_to_45 = solver.time() - t_release;
       r.slide_at_45 = corner_slide(rotation());
+      if (!come_to_rest) break;  // only the toppling time is wanted
     }
   }
   r.rotation_deg = rotation();
   r.edge_slide = corner_slide(r.rotation_deg);
-  if (r.time_to_45 >= 0) {  // toppled: let it come to rest (damped), where it landed
+  if (r.time_to_45 >= 0 && come_to_rest) {  // toppled: let it come to rest (damped), where it landed
     cond.damping.local = 0.7;
     solver.set_conditions(cond);
     const double t1 = solver.time();
@@ -635,7 +640,8 @@ TEST(Contacts, BlockOnAnInclineSlidesTopplesBothOrNeitherAsTheRegimeChartSays) {
       // The rigid-body time to 45 degrees about the block's corner, and about the point under its
       // outermost particles' centres: the lattice block's edge is supported between the two (its outer
       // particles' bonds and contacts reach from the one to the other), so its time lies between them. The
-      // issue's 5 % against the corner is met only as d / b -> 0 (docs/VERIFICATION.md).
+      // issue's 5 % against the corner needs finer particles and stiffer springs than these (b = 4 d, soft
+      // rock and joint): Contacts.DISABLED_TopplingTimeApproachesTheRigidBlocksAsTheParticlesShrink.
       EXPECT_GT(r.time_to_45, r.predicted_45_inner);
       EXPECT_LT(r.time_to_45, r.predicted_45);
     }
@@ -646,6 +652,40 @@ TEST(Contacts, BlockOnAnInclineSlidesTopplesBothOrNeitherAsTheRegimeChartSays) {
     right += slid == slides && toppled == topples;
   }
   EXPECT_EQ(right, 8);
+}
+
+// The toppling cases of the regime chart, the same blocks (b, h in metres) with the rock and the joint 100
+// times stiffer (E = 10 GPa, kn = 40 GPa/m: a real rock's values, the chart's runs use soft ones for speed),
+// at particle sizes d, d/2 and d/4 (b = 4, 8 and 16 particles). The rigid block on a rigid incline is the
+// limit of two things: d / b -> 0 (the lattice block's edge lies between its outer particles' centres and its
+// corner, half a particle apart) and stiffness -> infinity (the block rocks on the joint's and the rock's
+// springs under its edge: an elastic foundation whose contact zone, wide while the block has barely turned,
+// moves the pivot inwards; that is where the time to topple is spent). At the chart's stiffness the time
+// stays 8 % and 4 % short of the rigid block's at b = 16 d (docs/VERIFICATION.md). Minutes of CPU: not in
+// CI, run by scripts/verify_toppling.sh. The target: within 5 % of the rigid block about its corner.
+TEST(Contacts, DISABLED_TopplingTimeApproachesTheRigidBlocksAsTheParticlesShrink) {
+  const Incline cases[] = {{35, 55, 4, 8}, {40, 60, 4, 9}};
+  const double stiffer = 100;
+  for (const auto& c : cases) {
+    double previous = 1.0;  // |error| at the coarser d
+    for (int r : {1, 2, 4}) {
+      const Incline fine{c.alpha_deg, c.phi_deg, c.nb * r, c.nh * r};
+      const InclineRun run = run_incline(fine, 1.2, kInclineD / r, false, stiffer);
+      ASSERT_GE(run.time_to_45, 0) << "did not topple at d / " << r;
+      const double error = run.time_to_45 / run.predicted_45 - 1;
+      std::printf(
+          "toppling alpha %2.0f phi %2.0f, b = %d d (d = %.4f m), E and kn x %g: 45 degrees at %.4f s; rigid "
+          "block about its corner %.4f s (%+.2f %%), about the point below its outer particles %.4f s "
+          "(%+.2f %%); its corner slid %.3f d by then\n",
+          c.alpha_deg, c.phi_deg, fine.nb, kInclineD / r, stiffer, run.time_to_45, run.predicted_45,
+          100 * error, run.predicted_45_inner, 100 * (run.time_to_45 / run.predicted_45_inner - 1),
+          run.slide_at_45 / (kInclineD / r));
+      std::fflush(stdout);
+      EXPECT_LT(std::abs(error), previous) << "no closer to the rigid block at b = " << fine.nb << " d";
+      previous = std::abs(error);
+    }
+    EXPECT_LT(previous, 0.05) << "the issue's 5 % at b = 16 d";
+  }
 }
 
 TEST(Contacts, ResultsDoNotDependOnTheThreadCount) {

@@ -144,7 +144,8 @@ void add_contact_sets(const Model& m, std::vector<Dataset>& out) {
   any("contact_shear", std::move(shear));
   any("contact_flags", std::move(flags));
   any("contact_rest", std::move(rest));
-  out.push_back(dataset("contact_max_overlap", std::vector<double>{c.max_overlap, c.max_push}, 2));
+  out.push_back(dataset("contact_max_overlap",
+                        std::vector<double>{c.max_overlap, c.max_push, c.max_centre_overlap}, 3));
   if (c.facing.any()) {
     const std::size_t n = m.particles.x0.size();
     std::vector<double> fs(3 * n), fr(n);
@@ -192,6 +193,7 @@ void restore_contact_sets(const std::vector<Dataset>& d, std::size_t& k, Model& 
   const auto& max_overlap = std::get<std::vector<double>>(d[k++].values);
   c.max_overlap = max_overlap.at(0);
   c.max_push = max_overlap.at(1);
+  c.max_centre_overlap = max_overlap.at(2);
   if (c.facing.any()) {
     const auto& fs = std::get<std::vector<double>>(d[k++].values);
     const auto& ff = std::get<std::vector<std::uint8_t>>(d[k++].values);

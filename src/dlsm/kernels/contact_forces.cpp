@@ -35,6 +35,34 @@ ContactKinematics contact_kinematics(const Particles& p, const Contacts& c, std:
   return {n, rest_distance(c, k, r) - r, Vec3((p.v[j] - p.v[i]) * dt)};
 }
 
+// The rotation of particle k's block (identity before any block rotation was measured).
+Eigen::Quaterniond block_rotation_of(const Particles& p, std::size_t k) {
+  if (p.block_rotation.empty()) return Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond& q = p.block_rotation[p.block_of[k]];
+  return q.coeffs().squaredNorm() == 0 ? Eigen::Quaterniond::Identity() : q;
+}
+
+// How far the rock of listed pair k's two particles has passed into each other (dist: their distance), m.
+// For a pair that faces one joint from its two sides, across the joint: each particle's face lies its gap
+// from its centre along its face normal (turned with its block), and the pair overlaps by the sum of the
+// gaps less their distance along that normal (the larger of the two normals' measures), but by no more than
+// the spheres' d - dist. Near a joint oblique to the lattice, particles lie within a few hundredths of d of
+// its plane, and two of them sliding past each other along it come as close as the sum of their gaps while
+// no rock passes the joint (the jointed slope's 80-degree joints: pairs 0.52 d apart after 0.5 d of slip,
+// their joint bonds still holding the faces apart). Any other pair: d - dist.
+double interpenetration(const Particles& p, const Contacts& c, std::size_t k, double dist) {
+  const double spheres = c.distance - dist;
+  if (!c.list.facing[k] || !c.facing.any()) return spheres;
+  const auto i = static_cast<std::size_t>(c.list.i[k]);
+  const auto j = static_cast<std::size_t>(c.list.j[k]);
+  const auto& f = c.facing;
+  const Vec3 r = pair_vector(p, c.list, k);
+  const double gaps = f.gap[i] + f.gap[j];
+  const double across_i = gaps - r.dot(block_rotation_of(p, i) * f.normal[i]);
+  const double across_j = gaps + r.dot(block_rotation_of(p, j) * f.normal[j]);
+  return std::min(spheres, std::max(across_i, across_j));
+}
+
 // How much deeper than its particle's facing contact was at its last evaluation (0 when it was not
 // touching) a partner's overlap may be, in particle sizes. The overlap of a facing contact is measured from
 // the two particles' distances to the joint, which holds for faces that still lie on each other. A contact
@@ -63,11 +91,7 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
   const auto& f = c.facing;
   Facing out;
   if (f.active_bonds[i] != 0 || f.normal[i] == Vec3::Zero()) return out;
-  const auto block_turn = [&](std::size_t k) {
-    if (p.block_rotation.empty()) return Eigen::Quaterniond::Identity();
-    const Eigen::Quaterniond& q = p.block_rotation[p.block_of[k]];
-    return q.coeffs().squaredNorm() == 0 ? Eigen::Quaterniond::Identity() : q;
-  };
+  const auto block_turn = [&](std::size_t k) { return block_rotation_of(p, k); };
   const Vec3 n = block_turn(i) * f.normal[i];
   const Vec3 xi = p.x0[i] + p.u[i];
   const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
@@ -111,7 +135,7 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
   auto& f = c.facing;
   const std::size_t n = p.x0.size();
   std::vector<Vec3> force(n, Vec3::Zero());
-  std::vector<double> overlap(n, 0.0);
+  std::vector<double> overlap(n, 0.0), centres(n, 0.0);
 #pragma omp parallel for schedule(static) if (n > kParallelMin)
   for (std::size_t i = 0; i < n; ++i) {
     const Facing fc = facing_of(p, c, i, dt);
@@ -125,6 +149,8 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
     if (r.state.touching()) f.state[i].rest = fc.k.overlap;  // for the next partner search
     force[i] = r.force;
     overlap[i] = fc.k.overlap;
+    const auto j = static_cast<std::size_t>(fc.partner);
+    centres[i] = c.distance - ((p.x0[j] + p.u[j]) - (p.x0[i] + p.u[i])).norm();
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!f.state[i].touching()) continue;
@@ -134,6 +160,7 @@ void add_facing_forces(Particles& p, Contacts& c, double dt, std::vector<double>
     counts.sliding += f.state[i].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[i]);
     c.max_push = std::max(c.max_push, overlap[i]);  // a facing contact pushes with all its overlap
+    c.max_centre_overlap = std::max(c.max_centre_overlap, centres[i]);
   }
 }
 
@@ -143,7 +170,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
   auto& l = c.list;
   const std::size_t n = l.size();
   std::vector<Vec3> force(n);
-  std::vector<double> overlap(n), push(n);
+  std::vector<double> overlap(n), push(n), centres(n);
   ContactCounts counts;
   if (c.facing.any()) add_facing_forces(p, c, dt, magnitude, counts);
   const auto& partner = c.facing.partner;
@@ -170,7 +197,8 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     else  // inside, not pushing: touching at its distance now
       l.state[k] = ContactState{Vec3::Zero(), kContactTouching, dist};
     force[k] = r.force;
-    overlap[k] = c.distance - dist;
+    overlap[k] = interpenetration(p, c, k, dist);
+    centres[k] = c.distance - dist;
     push[k] = ck.overlap;
   }
   for (std::size_t k = 0; k < n; ++k) {
@@ -182,6 +210,7 @@ ContactCounts add_contact_forces(Particles& p, Contacts& c, double dt, std::vect
     counts.sliding += l.state[k].sliding() ? 1 : 0;
     counts.max_overlap = std::max(counts.max_overlap, overlap[k]);
     c.max_push = std::max(c.max_push, push[k]);
+    c.max_centre_overlap = std::max(c.max_centre_overlap, centres[k]);
   }
   c.max_overlap = std::max(c.max_overlap, counts.max_overlap);
   return counts;
@@ -193,7 +222,8 @@ ContactCounts count_contacts(const Particles& p, const Contacts& c) {
     if (!c.list.state[k].touching()) continue;
     ++counts.touching;
     counts.sliding += c.list.state[k].sliding() ? 1 : 0;
-    counts.max_overlap = std::max(counts.max_overlap, c.distance - pair_vector(p, c.list, k).norm());
+    counts.max_overlap =
+        std::max(counts.max_overlap, interpenetration(p, c, k, pair_vector(p, c.list, k).norm()));
   }
   if (c.facing.any())
     for (std::size_t i = 0; i < p.x0.size(); ++i) {

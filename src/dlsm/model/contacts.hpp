@@ -86,11 +86,14 @@ struct Contacts {
   double build_seconds = 0;             // wall time spent building, for the bench and the summary
   double check_seconds = 0;  // wall time of the per-step test whether to rebuild (the largest motion)
   double force_seconds = 0;  // wall time of the contact force passes (sphere and facing), for the summary
-  double max_overlap = 0;    // the largest overlap seen so far, m (kept by checkpoints)
+  double max_overlap = 0;    // the largest interpenetration seen so far, m (kept by checkpoints)
   // The largest overlap a contact has been pushed into since it started touching, m (kept by checkpoints):
   // max_overlap less what a pair brought with it (a pair first seen inside the contact distance starts
   // there): what the contact springs failed to hold off.
   double max_push = 0;
+  // The largest d - |r| of a touching pair so far, m (kept by checkpoints): max_overlap measures pairs that
+  // face one joint across its faces (kernels/contact_forces.cpp, interpenetration), this between centres.
+  double max_centre_overlap = 0;
   // The bonds by their lower particle (CSR): the partner and which bond (kind 0 continuum, k + 1 joint
   // group k; index in it), to leave out pairs an active bond joins.
   std::vector<std::size_t> bond_begin;

@@ -556,6 +556,8 @@ nlohmann::json Run::Impl::contacts_json() const {
           {"sliding", last_.sliding_contacts},
           {"max_interpenetration", c.max_overlap},
           {"max_interpenetration_per_d", c.max_overlap / model_.lattice.d},
+          {"max_centre_overlap", c.max_centre_overlap},
+          {"max_centre_overlap_per_d", c.max_centre_overlap / model_.lattice.d},
           {"max_pushed_overlap", c.max_push},
           {"max_pushed_overlap_per_d", c.max_push / model_.lattice.d},
           {"released_continuum_bonds", released},
