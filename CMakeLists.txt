@@ -50,6 +50,19 @@ if(NOT hwy_FOUND)
   add_library(hwy::hwy ALIAS PkgConfig::HWY)
 endif()
 
+# Open MPI (libopenmpi-dev): `mpirun -np P dlsm sweep` runs P values at once (src/dlsm/core/ranks.*, the
+# only file that calls MPI). On when found; off in the sanitizer presets (Open MPI's own allocations are
+# reported as leaks).
+find_package(MPI QUIET COMPONENTS C)
+set(DLSM_MPI_DEFAULT OFF)
+if(MPI_C_FOUND AND NOT DLSM_BUILD_FUZZERS)
+  set(DLSM_MPI_DEFAULT ON)
+endif()
+option(DLSM_MPI "Build with MPI (mpirun -np P dlsm sweep: P values at once)" ${DLSM_MPI_DEFAULT})
+if(DLSM_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "DLSM_MPI needs MPI (apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+
 add_library(dlsm_warnings INTERFACE)
 target_compile_options(dlsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
                                                $<$<BOOL:${DLSM_WERROR}>:-Werror>)

@@ -5,6 +5,7 @@ include(GoogleTest)
 #   verification  tests/verification/: closed forms, energy, invariance (threads, restart)
 #   example       tests/examples/: CLI runs of the bundled cases, the paper's examples reduced
 #   slow          tests/slow/: the longest example runs (minutes)
+#   mpi           tests/mpi/: runs under mpirun (built with DLSM_MPI)
 # `ctest --preset ci` runs every tier; `ctest -L unit` (or -LE slow) picks some.
 function(dlsm_test_tier name label)
   file(GLOB sources CONFIGURE_DEPENDS ${ARGN})
@@ -25,6 +26,11 @@ dlsm_test_tier(dlsm_unit_tests unit ${d}/core/*.cpp ${d}/laws/*.cpp ${d}/lattice
 dlsm_test_tier(dlsm_verification_tests verification ${d}/verification/*.cpp)
 dlsm_test_tier(dlsm_example_tests example ${d}/examples/*.cpp)
 dlsm_test_tier(dlsm_slow_tests slow ${d}/slow/*.cpp)
+# MPI (label mpi): the tests start mpirun themselves (as root, oversubscribed on CI's two cores).
+if(DLSM_MPI)
+  dlsm_test_tier(dlsm_mpi_tests mpi ${d}/mpi/*.cpp)
+  target_compile_definitions(dlsm_mpi_tests PRIVATE DLSM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 
 # The Python module's tests (tests/python/, pytest): label python plus their tier.
 if(DLSM_PYTHON)

@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/run/sweep.hpp"
 
 namespace dlsm::cli {
@@ -59,8 +60,10 @@ void print_result(const SweepResult& r, const SweepOptions& sw) {
   }
   if (r.critical)
     std::printf(
-        "critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection runs\n",
-        *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs);
+        "critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection runs "
+        "in %d rounds on %d rank%s\n",
+        *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs, r.bisection_rounds, r.ranks,
+        r.ranks == 1 ? "" : "s");
   std::printf("consolidation %.1f s, total %.1f s for %zu runs; table in %s\n", r.base_wall_seconds,
               r.total_wall_seconds, r.rows.size(), (sw.out_dir / "sweep.csv").c_str());
 }
@@ -83,6 +86,7 @@ int run(SweepArgs& a) {
   };
   log::set_level(log::Level::warn);
   const auto r = run_sweep(a.case_file, a.overrides, sw);
+  if (ranks::rank() != 0) return kOk;  // rank 0 prints the table and draws the plot
   print_result(r, sw);
   if (!a.no_plot) plot_sweep(sw.out_dir);
   return kOk;

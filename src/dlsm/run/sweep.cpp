@@ -11,6 +11,7 @@
 #include "dlsm/core/atomic_file.hpp"
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
+#include "dlsm/core/ranks.hpp"
 
 namespace dlsm {
 
@@ -96,8 +97,29 @@ class Sweep {
   Sweep(const fs::path& case_file, const std::vector<std::string>& overrides, const io::CaseSpec& spec,
         int stage, const SweepOptions& o, SweepResult& res)
       : o_(o), res_(res), case_file_(case_file), overrides_(overrides), stage_(stage) {
-    if (!is_seed(o.parameter))
+    if (is_seed(o.parameter)) return;
+    // Rank 0 consolidates; every rank then resumes its values from that checkpoint (on a cluster the
+    // output directory must be on a file system every rank sees).
+    std::string shared;
+    ranks::collective([&] {
+      if (ranks::rank() != 0) return;
       base_ = run_base(spec, stage, o.out_dir / "base", o.monitor, res.base_wall_seconds);
+      shared = nlohmann::json{{"u", {base_->u_start.x(), base_->u_start.y(), base_->u_start.z()}},
+                              {"checkpoint", base_->checkpoint.string()},
+                              {"seconds", res.base_wall_seconds}}
+                   .dump();
+    });
+    const auto all = ranks::all_gather(shared);
+    ranks::collective([&] {
+      if (ranks::rank() == 0) return;
+      const auto j = nlohmann::json::parse(all.front());
+      Base b;
+      b.u_start = Vec3(j["u"][0].get<double>(), j["u"][1].get<double>(), j["u"][2].get<double>());
+      b.checkpoint = j["checkpoint"].get<std::string>();
+      b.header = io::read_checkpoint_header(b.checkpoint);
+      base_ = b;
+      res.base_wall_seconds = j["seconds"].get<double>();
+    });
   }
 
   // The run of value v (run once, resumed from the checkpoint; a value asked again reuses its row).
@@ -140,25 +162,73 @@ class Sweep {
     // An unstable (blown-up) run is not a stable wedge.
     row.stable = r.status == RunStatus::kCompleted && measure < o_.threshold;
     res_.rows.push_back(row);
-    if (o_.report)
-      o_.report(fmt::format(
-          "{} = {:<8g} displacement {:.4e} m  velocity {:.4e} m/s  {}  ({} steps, {:.1f} s)", o_.parameter, v,
-          row.displacement, row.velocity, row.stable ? "stable" : "UNSTABLE", row.steps, row.wall_seconds));
+    if (ranks::size() == 1) report(row);  // as it finishes; with several ranks, after each round
     return res_.rows.back();
+  }
+
+  // The runs of several values: value k on rank k mod P (each rank runs its own in turn), then every rank
+  // has every row, in the order of vs; values already run are not run again.
+  void run_all(const std::vector<double>& vs) {
+    const int n = ranks::size(), me = ranks::rank();
+    if (n == 1) {
+      for (double v : vs) run(v);
+      return;
+    }
+    std::vector<double> todo;
+    for (double v : vs)
+      if (!find(v) && std::find(todo.begin(), todo.end(), v) == todo.end()) todo.push_back(v);
+    nlohmann::json mine = nlohmann::json::array();
+    ranks::collective([&] {
+      for (std::size_t k = 0; k < todo.size(); ++k)
+        if (static_cast<int>(k % static_cast<std::size_t>(n)) == me) mine.push_back(to_json(run(todo[k])));
+    });
+    // Every rank's rows (the rows a rank ran itself are replaced by the same values from the gather).
+    std::vector<SweepRow> gathered;
+    for (const auto& text : ranks::all_gather(mine.dump()))
+      for (const auto& j : nlohmann::json::parse(text)) gathered.push_back(from_json(j));
+    for (double v : todo) {
+      auto it =
+          std::find_if(gathered.begin(), gathered.end(), [&](const SweepRow& r) { return r.value == v; });
+      res_.rows.erase(
+          std::remove_if(res_.rows.begin(), res_.rows.end(), [&](const SweepRow& r) { return r.value == v; }),
+          res_.rows.end());
+      res_.rows.push_back(*it);
+      report(*it);
+    }
   }
 
   // Bisection for the smallest stable value in the bracket.
   void bisect(double lo, double hi) {
     const std::size_t before = res_.rows.size();
-    const bool lo_stable = run(lo).stable, hi_stable = run(hi).stable;
+    run_all({lo, hi});
+    const bool lo_stable = find(lo)->stable, hi_stable = find(hi)->stable;
     if (lo_stable || !hi_stable)
       throw InputError(
           fmt::format("sweep: the bracket {}:{} does not hold the critical value ({} is {}, {} is {}); "
                       "widen it",
                       lo, hi, lo, lo_stable ? "stable" : "unstable", hi, hi_stable ? "stable" : "unstable"));
+    // P-section on P ranks: P values split the bracket into P + 1 parts each round, and the part where the
+    // runs turn from unstable to stable is the next bracket (log_(P+1) rounds instead of log_2; one rank
+    // bisects at the midpoint, as before).
+    const int p = ranks::size();
     while (hi - lo > o_.tolerance * (1 + 1e-9)) {
-      const double mid = 0.5 * (lo + hi);
-      (run(mid).stable ? hi : lo) = mid;
+      std::vector<double> xs;
+      if (p == 1)
+        xs.push_back(0.5 * (lo + hi));
+      else
+        for (int k = 1; k <= p; ++k) xs.push_back(lo + (hi - lo) * k / (p + 1));
+      run_all(xs);
+      double below = lo, above = hi;
+      for (double x : xs) {
+        if (find(x)->stable) {
+          above = x;
+          break;
+        }
+        below = x;
+      }
+      lo = below;
+      hi = above;
+      ++res_.bisection_rounds;
     }
     res_.critical = hi;
     res_.largest_unstable = lo;
@@ -166,6 +236,41 @@ class Sweep {
   }
 
  private:
+  const SweepRow* find(double v) const {
+    for (const auto& r : res_.rows)
+      if (r.value == v) return &r;
+    return nullptr;
+  }
+
+  void report(const SweepRow& row) const {
+    if (!o_.report || ranks::rank() != 0) return;
+    o_.report(fmt::format("{} = {:<8g} displacement {:.4e} m  velocity {:.4e} m/s  {}  ({} steps, {:.1f} s)",
+                          o_.parameter, row.value, row.displacement, row.velocity,
+                          row.stable ? "stable" : "UNSTABLE", row.steps, row.wall_seconds));
+  }
+
+  // A row between ranks (doubles as JSON numbers keep every bit: 17 significant digits).
+  static nlohmann::json to_json(const SweepRow& r) {
+    return {{"value", r.value},       {"u", {r.u.x(), r.u.y(), r.u.z()}},
+            {"d", r.displacement},    {"v", r.velocity},
+            {"stable", r.stable},     {"steps", r.steps},
+            {"wall", r.wall_seconds}, {"status", r.status},
+            {"dir", r.dir.string()}};
+  }
+  static SweepRow from_json(const nlohmann::json& j) {
+    SweepRow r;
+    r.value = j["value"].get<double>();
+    r.u = Vec3(j["u"][0].get<double>(), j["u"][1].get<double>(), j["u"][2].get<double>());
+    r.displacement = j["d"].get<double>();
+    r.velocity = j["v"].get<double>();
+    r.stable = j["stable"].get<bool>();
+    r.steps = j["steps"].get<long long>();
+    r.wall_seconds = j["wall"].get<double>();
+    r.status = j["status"].get<std::string>();
+    r.dir = j["dir"].get<std::string>();
+    return r;
+  }
+
   const SweepOptions& o_;
   SweepResult& res_;
   fs::path case_file_;
@@ -205,6 +310,8 @@ void write_tables(const fs::path& case_file, const SweepOptions& o, const SweepR
       {"rows", rows},
       {"runs", res.rows.size()},
       {"bisection_runs", res.bisection_runs},
+      {"bisection_rounds", res.bisection_rounds},
+      {"ranks", res.ranks},
       {"base_wall_seconds", res.base_wall_seconds},
       {"total_wall_seconds", res.total_wall_seconds}};
   nlohmann::json stats = nlohmann::json::object();
@@ -277,15 +384,23 @@ std::vector<SweepSpread> sweep_spread(const std::vector<SweepRow>& rows) {
 SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>& overrides,
                       const SweepOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
-  const io::CaseSpec spec = io::load_case(case_file, overrides);
-  const int stage = check_options(spec, o);
-  fs::create_directories(o.out_dir);
+  io::CaseSpec spec;
+  int stage = 0;
+  // Every rank reads and checks the case (the same answer on every rank, reported once by main).
+  ranks::collective([&] {
+    spec = io::load_case(case_file, overrides);
+    stage = check_options(spec, o);
+    if (ranks::rank() == 0) fs::create_directories(o.out_dir);
+  });
   SweepResult res;
+  res.ranks = ranks::size();
   Sweep sweep(case_file, overrides, spec, stage, o, res);
-  for (double v : o.values) sweep.run(v);
-  if (o.bracket) sweep.bisect(o.bracket->first, o.bracket->second);
+  sweep.run_all(o.values);
+  if (o.bracket) ranks::collective([&] { sweep.bisect(o.bracket->first, o.bracket->second); });
   res.total_wall_seconds = seconds_since(t0);
-  write_tables(case_file, o, res);
+  ranks::collective([&] {
+    if (ranks::rank() == 0) write_tables(case_file, o, res);
+  });
   return res;
 }
 

@@ -1,6 +1,7 @@
 // Parameter sweeps from one consolidated state: the case runs once up to the sweep stage and writes a
 // checkpoint; every value of the parameter then resumes from that checkpoint (not from scratch). With
-// a bracket, the critical value (the smallest stable one) is found by bisection.
+// a bracket, the critical value (the smallest stable one) is found by bisection. Under mpirun the values
+// are shared between the ranks, one per rank at a time, and the bracket is cut into P + 1 parts per round.
 //
 // Realisations: a seed (`seed`, or a joint's `joints.N.dfn.seed`) changes the model, so each of its values
 // builds its own model and runs its own first stage(s) (into base_<value dir>) before the sweep stage. The
@@ -63,6 +64,8 @@ struct SweepResult {
   std::optional<double> critical;  // smallest stable value found by bisection
   std::optional<double> largest_unstable;
   int bisection_runs = 0;
+  int bisection_rounds = 0;  // rounds of values run at once after the bracket's ends (one per run on 1 rank)
+  int ranks = 1;             // MPI ranks the values were shared between (mpirun -np P)
   double base_wall_seconds = 0;  // the consolidation run
   double total_wall_seconds = 0;
 };
