@@ -19,17 +19,19 @@ namespace {
 using namespace dlsm::testing;
 
 struct Measured {
-  double modulus = 0;  // p (L - d) / (u_bottom - u_top)
+  double modulus = 0;             // p (L - d) / (u_bottom - u_top)
+  double gauge = 1;               // L / (L - d)
+  double added_compliance_z = 0;  // summary.json crack_tensors: Oda's added compliance along z, 1/Pa
   double E = 0, kn = 0, ks = 0;
   int steps = 0;
   double seconds = 0;
 };
 
-Measured run_cube(const std::string& sets, const std::string& name) {
+Measured run_cube(const std::string& sets, const std::string& name,
+                  const std::string& case_file = "rock_mass/rock_mass.toml") {
   const auto dir = temp_dir("rock_mass_" + name);
   const auto r = run_dlsm(
-      "run " + example("rock_mass/rock_mass.toml") + " -q --threads 2 --out '" + dir.string() + "' " + sets,
-      dir / "log.txt");
+      "run " + example(case_file) + " -q --threads 2 --out '" + dir.string() + "' " + sets, dir / "log.txt");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   const auto in = toml::parse_file((dir / "resolved.toml").string());
   Measured m;
@@ -46,6 +48,8 @@ Measured run_cube(const std::string& sets, const std::string& name) {
   const double shortening =
       s["monitors"]["bottom"]["uz"].get<double>() - s["monitors"]["top"]["uz"].get<double>();
   m.modulus = p * (L - d) / shortening;
+  m.gauge = L / (L - d);
+  if (s["crack_tensors"].is_object()) m.added_compliance_z = s["crack_tensors"]["added_compliance"][2];
   m.steps = s["steps"].get<int>();
   m.seconds = s["wall_seconds"].get<double>();
   std::filesystem::remove_all(dir);
@@ -106,6 +110,25 @@ TEST(ExampleRockMass, ModulusAgainstTheEquivalentContinuum) {
                 excess[0] / excess[1]);
     EXPECT_NEAR(excess[0] / excess[1], 2.0, 0.2) << "beta = " << beta;  // (2)
   }
+}
+
+// examples/rock_mass/rock_mass_dfn.toml, one realisation (seed 1) of its two-set fracture network: the
+// cube's modulus against Oda's non-interacting crack estimate from its crack tensor (summary.json),
+// 1/E_oda = 1/E_i + (L / (L - d)) dS_z (the tensor is per model volume L^3, the gauge spans L - d; with the
+// intact cube's E_i measured on the same lattice). The network softens the cube, and less than Oda's estimate
+// says: the fractures end inside the rock, whose bridges the estimate leaves out, and each cut bond
+// replaces one particle gap of rock (the persistent set's +17 % above). Measured over 10 realisations,
+// +9.0 % (sd 1.7 %) above the estimate at d = 0.1 m (docs/VERIFICATION.md "Rock mass",
+// scripts/dfn_modulus.py).
+TEST(ExampleRockMass, DfnCubeIsSofterThanIntactAndStifferThanOdasEstimate) {
+  const Measured intact = run_cube("--set 'joints=[]'", "dfn_intact", "rock_mass/rock_mass_dfn.toml");
+  const Measured m = run_cube("", "dfn", "rock_mass/rock_mass_dfn.toml");
+  ASSERT_GT(m.added_compliance_z, 0.0);
+  const double oda = 1.0 / (1.0 / intact.modulus + m.gauge * m.added_compliance_z);
+  std::printf("rock mass DFN seed 1: E_z %.6g Pa, Oda %.6g Pa (%+.4f), intact %.6g Pa; %d steps\n", m.modulus,
+              oda, m.modulus / oda - 1, intact.modulus, m.steps);
+  EXPECT_LT(m.modulus, intact.modulus);
+  EXPECT_GT(m.modulus, oda);
 }
 
 }  // namespace

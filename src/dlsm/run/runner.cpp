@@ -11,6 +11,7 @@
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
 #include "dlsm/kernels/dispatch.hpp"
+#include "dlsm/model/crack_tensor.hpp"
 #include "dlsm/run/diagnostics.hpp"
 #include "dlsm/run/monitors.hpp"
 #include "dlsm/run/output_dir.hpp"
@@ -174,6 +175,7 @@ class Run::Impl {
   void halt(RunStatus status, std::string message);
   nlohmann::json summary() const;
   nlohmann::json contacts_json() const;
+  nlohmann::json crack_tensors_json() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
 
   const CaseSpec c_;
@@ -569,6 +571,32 @@ nlohmann::json Run::Impl::contacts_json() const {
           {"force_seconds", c.force_seconds}};
 }
 
+// Oda's crack tensors of the joints (model/crack_tensor.hpp) and the compliance they add along the axes
+// (null without joints).
+nlohmann::json Run::Impl::crack_tensors_json() const {
+  if (model_.joints.empty()) return nullptr;
+  nlohmann::json joints = nlohmann::json::array();
+  Vec3 total = Vec3::Zero();
+  bool all = true;
+  for (const auto& t : crack_tensors(model_)) {
+    const Sym3& f = t.second;
+    nlohmann::json j = {{"joint", t.joint},
+                        {"p32", f.xx + f.yy + f.zz},
+                        {"second", {f.xx, f.yy, f.zz, f.yz, f.xz, f.xy}},
+                        {"fourth_axes", {t.fourth_axes.x(), t.fourth_axes.y(), t.fourth_axes.z()}},
+                        {"added_compliance", nullptr}};
+    if (t.added_compliance) {
+      const Vec3& c = *t.added_compliance;
+      j["added_compliance"] = {c.x(), c.y(), c.z()};
+      total += c;
+    }
+    all = all && t.added_compliance.has_value();
+    joints.push_back(std::move(j));
+  }
+  return {{"joints", joints},
+          {"added_compliance", all ? nlohmann::json{total.x(), total.y(), total.z()} : nlohmann::json()}};
+}
+
 nlohmann::json Run::Impl::summary() const {
   nlohmann::json mons = nlohmann::json::object();
   for (const auto& mon : out_->monitors()) {
@@ -608,6 +636,7 @@ nlohmann::json Run::Impl::summary() const {
             {"joint_bonds", model_.joint_bond_count()},
             {"max_displacement", last_.max_displacement}}},
           {"contacts", contacts_json()},
+          {"crack_tensors", crack_tensors_json()},
           {"state_digest", fmt::format("{:016x}", io::state_digest(model_))},
           {"kernel", std::string(kernel_name())}};
 }
