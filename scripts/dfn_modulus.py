@@ -14,6 +14,9 @@ n_planes / ((L - d) kn) at beta = 0 with it). Prints the table and the spread (m
 and writes dfn_modulus.csv (and dfn_modulus.png when matplotlib is there) in --out.
 
     scripts/dfn_modulus.py [--seeds 10] [--case FILE] [--out DIR] [--dlsm BINARY] [--threads N] [--set K=V ...]
+                           [--mpi P]
+With --mpi P the realisations run as one `mpirun -np P dlsm sweep --parameter seed`, P at a time (a build
+with MPI; on several machines add the launcher's options through MPIRUN, e.g. MPIRUN="mpirun --hostfile h").
 """
 import argparse
 import csv
@@ -59,6 +62,7 @@ def main():
     ap.add_argument("--dlsm", default=os.path.join(ROOT, "build/release/apps/dlsm/dlsm"))
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--set", action="append", default=[], dest="sets")
+    ap.add_argument("--mpi", type=int, default=0, help="run the realisations on P MPI ranks (dlsm sweep)")
     a = ap.parse_args()
     if a.seeds < 2:
         sys.exit("dfn_modulus.py: --seeds must be at least 2 (a spread needs two realisations)")
@@ -70,9 +74,33 @@ def main():
     e_input = intact_resolved["materials"][next(iter(intact_resolved["materials"]))]["E"]
     print(f"intact cube: E_i = {e_intact:.6g} Pa (input E {e_input:.6g} Pa, {100 * (e_intact / e_input - 1):+.2f} %)")
 
+    results = {}
+    if a.mpi:
+        # One sweep over the seeds, P realisations at a time; each writes seed_<value>/ (run/sweep.cpp).
+        sweep_dir = os.path.join(a.out, "sweep")
+        cmd = os.environ.get("MPIRUN", "mpirun").split() + ["-np", str(a.mpi), a.dlsm, "sweep", a.case,
+                                                             "--parameter", "seed", "--values",
+                                                             ",".join(str(k) for k in range(1, a.seeds + 1)),
+                                                             "--monitor", "top", "--threshold", "1e300",
+                                                             "--no-plot", "--threads", str(a.threads),
+                                                             "--out", sweep_dir]
+        for v in a.sets:
+            cmd += ["--set", v]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            sys.exit(f"dfn_modulus.py: {' '.join(cmd)} failed ({done.returncode}):\n{done.stdout}{done.stderr}")
+        for seed in range(1, a.seeds + 1):
+            d = os.path.join(sweep_dir, f"seed_{seed:.4f}")
+            with open(os.path.join(d, "summary.json")) as f:
+                summary = json.load(f)
+            with open(os.path.join(d, "resolved.toml"), "rb") as f:
+                results[seed] = (summary, tomllib.load(f))
     rows = []
     for seed in range(1, a.seeds + 1):
-        s, r = run(a.dlsm, a.case, os.path.join(a.out, f"seed_{seed}"), a.threads, a.sets + [f"seed={seed}"])
+        if a.mpi:
+            s, r = results[seed]
+        else:
+            s, r = run(a.dlsm, a.case, os.path.join(a.out, f"seed_{seed}"), a.threads, a.sets + [f"seed={seed}"])
         e, gauge = modulus(s, r)
         ct = s["crack_tensors"]
         ds = ct["added_compliance"][2]

@@ -111,6 +111,30 @@ TEST(MpiSweep, PSectionFindsTheCriticalValueInFewerRounds) {
   std::filesystem::remove_all(serial);
 }
 
+// Realisations (a seed sweep) of a one-stage case: each value builds its own fracture network and runs the
+// whole case, on whichever rank; the same state digest as on one process.
+TEST(MpiSweep, RealisationsOfAOneStageCaseOnTwoRanksAreTheSerialOnes) {
+  const std::string file = example("rock_mass/rock_mass_dfn.toml");
+  const std::string args =
+      " --parameter seed --values 1,2,3 --monitor top --threshold 1 --no-plot --threads 1"
+      " --set lattice.particle_size=0.15 --set stages.0.max_steps=400";
+  const auto serial = temp_dir("mpi_seeds1"), shared = temp_dir("mpi_seeds2");
+  const auto a = run_dlsm("sweep " + file + args + " --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b = mpirun(2, "sweep " + file + args + " --out '" + shared.string() + "'", shared / "log");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  for (const char* seed : {"seed_1.0000", "seed_2.0000", "seed_3.0000"}) {
+    const auto sa = summary(serial / seed), sb = summary(shared / seed);
+    EXPECT_EQ(sa["state_digest"], sb["state_digest"]) << seed;
+    EXPECT_EQ(sa["crack_tensors"], sb["crack_tensors"]) << seed;
+  }
+  // Three different networks.
+  EXPECT_NE(summary(serial / "seed_1.0000")["state_digest"], summary(serial / "seed_2.0000")["state_digest"]);
+  EXPECT_EQ(rows_without_times(serial), rows_without_times(shared));
+  std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(shared);
+}
+
 TEST(MpiSweep, ErrorsAreReportedOnceAndEveryRankExitsWithTheSameCode) {
   const auto dir = temp_dir("mpi_errors");
   // Bad input, found by every rank: printed once, exit code 2 (kInputError).

@@ -39,11 +39,13 @@ bool is_seed(const std::string& parameter) {
 // The sweep stage (0-based) after the options are checked against the case.
 int check_options(const io::CaseSpec& spec, const SweepOptions& o) {
   const int stage = o.stage < 0 ? static_cast<int>(spec.stages.size()) - 1 : o.stage;
-  if (stage < 1 || stage >= static_cast<int>(spec.stages.size()))
-    throw InputError(
-        fmt::format("sweep: the sweep stage must be a stage after the first (the first stage(s) give the "
-                    "state every run starts from); the case has {} stages, asked for stage {}",
-                    spec.stages.size(), stage + 1));
+  // A seed builds a model per value, whose run may be the whole case (its first stage the sweep stage).
+  const int first = is_seed(o.parameter) ? 0 : 1;
+  if (stage < first || stage >= static_cast<int>(spec.stages.size()))
+    throw InputError(fmt::format(
+        "sweep: the sweep stage must be {} (the first stage(s) give the state every run starts from); the "
+        "case has {} stages, asked for stage {}",
+        first == 0 ? "one of the case's stages" : "a stage after the first", spec.stages.size(), stage + 1));
   bool has_monitor = false;
   for (const auto& m : spec.output.monitors) has_monitor |= m.name == o.monitor;
   if (!has_monitor)
