@@ -91,8 +91,7 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
   const auto& f = c.facing;
   Facing out;
   if (f.active_bonds[i] != 0 || f.normal[i] == Vec3::Zero()) return out;
-  const auto block_turn = [&](std::size_t k) { return block_rotation_of(p, k); };
-  const Vec3 n = block_turn(i) * f.normal[i];
+  const Vec3 n = block_rotation_of(p, i) * f.normal[i];
   const Vec3 xi = p.x0[i] + p.u[i];
   const double d2 = c.facing_reach * c.facing_reach / (1.25 * 1.25);  // (one particle size)^2
   const ContactState& own = f.state[i];  // rest: the overlap of its last evaluation, while touching
@@ -109,7 +108,7 @@ Facing facing_of(const Particles& p, const Contacts& c, std::size_t i, double dt
     // particles' distances to the joint holds for faces that still lie on each other; a block turned away
     // from its joint (toppling) or onto another face meets the other side through sphere contacts, which
     // start without a force where they are (ContactState::rest).
-    if (n.dot(block_turn(j) * f.normal[j]) > -0.97) continue;
+    if (n.dot(block_rotation_of(p, j) * f.normal[j]) > -0.97) continue;
     if (f.gap[i] + f.gap[j] - r.dot(n) > deepest) continue;  // not across a face from i (kFacingDeeperAtMost)
     const Vec3 t = r - r.dot(n) * n;
     const double t2 = t.squaredNorm();

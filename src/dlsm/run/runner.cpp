@@ -581,7 +581,7 @@ nlohmann::json Run::Impl::crack_tensors_json() const {
   for (const auto& t : crack_tensors(model_)) {
     const Sym3& f = t.second;
     nlohmann::json j = {{"joint", t.joint},
-                        {"p32", f.xx + f.yy + f.zz},
+                        {"p32", f.trace()},
                         {"second", {f.xx, f.yy, f.zz, f.yz, f.xz, f.xy}},
                         {"fourth_axes", {t.fourth_axes.x(), t.fourth_axes.y(), t.fourth_axes.z()}},
                         {"added_compliance", nullptr}};

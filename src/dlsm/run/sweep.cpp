@@ -124,10 +124,41 @@ class Sweep {
     });
   }
 
-  // The run of value v (run once, resumed from the checkpoint; a value asked again reuses its row).
-  const SweepRow& run(double v) {
-    for (const auto& r : res_.rows)
-      if (r.value == v) return r;
+  // The runs of several values (each run once, resumed from the checkpoint; a value asked again keeps its
+  // row): on one rank in turn, each reported as it finishes; on P ranks value k on rank k mod P, then every
+  // rank has every row, in the order of vs, reported after the round.
+  void run_all(const std::vector<double>& vs) {
+    const int n = ranks::size(), me = ranks::rank();
+    if (n == 1) {
+      for (double v : vs) {
+        if (find(v)) continue;
+        res_.rows.push_back(compute(v));
+        report(res_.rows.back());
+      }
+      return;
+    }
+    std::vector<double> todo;
+    for (double v : vs)
+      if (!find(v) && std::find(todo.begin(), todo.end(), v) == todo.end()) todo.push_back(v);
+    nlohmann::json mine = nlohmann::json::array();
+    ranks::collective([&] {
+      for (std::size_t k = 0; k < todo.size(); ++k)
+        if (static_cast<int>(k % static_cast<std::size_t>(n)) == me)
+          mine.push_back(to_json(compute(todo[k])));
+    });
+    std::vector<SweepRow> gathered;
+    for (const auto& text : ranks::all_gather(mine.dump()))
+      for (const auto& j : nlohmann::json::parse(text)) gathered.push_back(from_json(j));
+    for (double v : todo) {
+      res_.rows.push_back(
+          *std::find_if(gathered.begin(), gathered.end(), [&](const SweepRow& r) { return r.value == v; }));
+      report(res_.rows.back());
+    }
+  }
+
+ private:
+  // Runs value v (resumed from the checkpoint) and returns its row.
+  SweepRow compute(double v) {
     const std::string assignment = fmt::format("{}={}", o_.parameter, v);
     std::vector<std::string> ov = {assignment};
     Base base;
@@ -163,42 +194,10 @@ class Sweep {
         o_.criterion == SweepOptions::Criterion::kDisplacement ? row.displacement : row.velocity;
     // An unstable (blown-up) run is not a stable wedge.
     row.stable = r.status == RunStatus::kCompleted && measure < o_.threshold;
-    res_.rows.push_back(row);
-    if (ranks::size() == 1) report(row);  // as it finishes; with several ranks, after each round
-    return res_.rows.back();
+    return row;
   }
 
-  // The runs of several values: value k on rank k mod P (each rank runs its own in turn), then every rank
-  // has every row, in the order of vs; values already run are not run again.
-  void run_all(const std::vector<double>& vs) {
-    const int n = ranks::size(), me = ranks::rank();
-    if (n == 1) {
-      for (double v : vs) run(v);
-      return;
-    }
-    std::vector<double> todo;
-    for (double v : vs)
-      if (!find(v) && std::find(todo.begin(), todo.end(), v) == todo.end()) todo.push_back(v);
-    nlohmann::json mine = nlohmann::json::array();
-    ranks::collective([&] {
-      for (std::size_t k = 0; k < todo.size(); ++k)
-        if (static_cast<int>(k % static_cast<std::size_t>(n)) == me) mine.push_back(to_json(run(todo[k])));
-    });
-    // Every rank's rows (the rows a rank ran itself are replaced by the same values from the gather).
-    std::vector<SweepRow> gathered;
-    for (const auto& text : ranks::all_gather(mine.dump()))
-      for (const auto& j : nlohmann::json::parse(text)) gathered.push_back(from_json(j));
-    for (double v : todo) {
-      auto it =
-          std::find_if(gathered.begin(), gathered.end(), [&](const SweepRow& r) { return r.value == v; });
-      res_.rows.erase(
-          std::remove_if(res_.rows.begin(), res_.rows.end(), [&](const SweepRow& r) { return r.value == v; }),
-          res_.rows.end());
-      res_.rows.push_back(*it);
-      report(*it);
-    }
-  }
-
+ public:
   // Bisection for the smallest stable value in the bracket.
   void bisect(double lo, double hi) {
     const std::size_t before = res_.rows.size();
