@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/run/bench.hpp"
 
 namespace dlsm::cli {
@@ -47,6 +48,7 @@ Command add_bench(CLI::App& parent) {
       ->check(non_empty());
   return {b, [a] {
             const auto records = bench::run_bench(a->opt);
+            if (ranks::rank() != 0) return int{kOk};  // rank 0 reports the run of all ranks
             std::fputs(bench::format_report(records).c_str(), stdout);
             if (!a->json.empty()) bench::write_json(a->json, records);
             return int{kOk};

@@ -77,7 +77,9 @@ int main(int argc, char** argv) {
         "dlsm {}\nkernel: {} (compiled: {}; this CPU runs: {}; DLSM_KERNEL=NAME forces one)\nmpi: {}",
         DLSM_VERSION, dlsm::kernel_name(), fmt::join(dlsm::compiled_kernels(), ", "),
         fmt::join(dlsm::supported_kernels(), ", "),
-        dlsm::ranks::built_with_mpi() ? "yes (mpirun -np P dlsm sweep runs P values at once)" : "no");
+        dlsm::ranks::built_with_mpi()
+            ? "yes (mpirun -np P dlsm run|bench steps one model on P ranks; dlsm sweep runs P values at once)"
+            : "no");
   });
   CommonOptions common;
   const Command commands[] = {add_run(app, common), add_check(app), add_sweep(app, common),
@@ -93,15 +95,15 @@ int main(int argc, char** argv) {
     apply_threads(common.threads);
     for (const auto& c : commands) {
       if (!c.app->parsed()) continue;
-      // One model on several ranks needs the domain decomposition (issue 17), not built yet: every rank
-      // would compute the whole model and write the same files. The same answer on every rank.
+      // Under mpirun: a sweep runs its values on the ranks; run and bench step one model on all of them
+      // (solver/domain.hpp). The other commands are one-process tools. The same answer on every rank.
       dlsm::ranks::collective([&] {
-        if (dlsm::ranks::size() > 1 && c.app->get_name() != "sweep")
-          throw dlsm::InputError(fmt::format(
-              "dlsm {} on {} MPI ranks: one model runs on one rank (a domain decomposition is not built "
-              "yet); run it without mpirun, or use `mpirun -np P dlsm sweep ...` to run P values of a "
-              "sweep at once",
-              c.app->get_name(), dlsm::ranks::size()));
+        const std::string name = c.app->get_name();
+        if (dlsm::ranks::size() > 1 && name != "sweep" && name != "run" && name != "bench")
+          throw dlsm::InputError(
+              fmt::format("dlsm {} on {} MPI ranks: only run, bench and sweep use several ranks; run it "
+                          "without mpirun",
+                          name, dlsm::ranks::size()));
       });
       return c.run();
     }

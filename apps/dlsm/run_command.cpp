@@ -11,6 +11,7 @@
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/interrupt.hpp"
 #include "dlsm/core/log.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/io/case.hpp"
 #include "dlsm/run/check.hpp"
 #include "dlsm/run/runner.hpp"
@@ -95,8 +96,22 @@ int run(const RunArgs& a, const CommonOptions& common) {
   opt.out_dir = out_dir.empty() ? std::filesystem::path("results") / std::filesystem::path(a.case_file).stem()
                                 : std::filesystem::path(out_dir);
   ProgressPrinter printer(common.quiet);
-  opt.progress = [&](const ProgressInfo& p) { printer(p); };
-  const auto r = run_case(spec, opt);
+  if (ranks::rank() == 0) opt.progress = [&](const ProgressInfo& p) { printer(p); };
+  // Under mpirun every rank steps its share of the one model (solver/domain.hpp); rank 0 writes and prints.
+  opt.distributed = ranks::size() > 1;
+  std::unique_ptr<Run> run_of_case;
+  ranks::collective([&] { run_of_case = std::make_unique<Run>(spec, opt); });  // bad input: on every rank
+  const auto r = run_of_case->execute();
+  if (ranks::rank() != 0) {  // the same status, so the same exit code, as rank 0's
+    switch (r.status) {
+      case RunStatus::kUnstable:
+        return kUnstable;
+      case RunStatus::kInterrupted:
+        return kInterrupted;
+      default:
+        return kOk;
+    }
+  }
   switch (r.status) {
     case RunStatus::kUnstable:
       log::error("{}", r.message);

@@ -151,11 +151,6 @@ TEST(MpiSweep, ErrorsAreReportedOnceAndEveryRankExitsWithTheSameCode) {
       mpirun(2, "sweep " + kCase + kSweep + " --bisect 35:40 --out '" + dir.string() + "'", dir / "log2");
   EXPECT_EQ(bracket.exit_code, 2) << bracket.output;
   EXPECT_EQ(count(bracket.output, "does not hold the critical value"), 1u) << bracket.output;
-  // One model on several ranks is refused (no domain decomposition yet), once.
-  const auto run = mpirun(2, "run " + kCase + " --out '" + (dir / "run").string() + "'", dir / "log3");
-  EXPECT_EQ(run.exit_code, 2) << run.output;
-  EXPECT_EQ(count(run.output, "one model runs on one rank"), 1u) << run.output;
-  EXPECT_FALSE(std::filesystem::exists(dir / "run" / "summary.json"));
   std::filesystem::remove_all(dir);
 }
 

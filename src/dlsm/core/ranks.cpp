@@ -1,5 +1,7 @@
 #include "dlsm/core/ranks.hpp"
 
+#include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <exception>
 
@@ -93,6 +95,91 @@ std::vector<std::string> all_gather(const std::string& mine) {
   }
 #endif
   return {mine};
+}
+
+void all_gather_blocks([[maybe_unused]] void* data, [[maybe_unused]] std::size_t unit,
+                       [[maybe_unused]] const std::vector<std::size_t>& first,
+                       [[maybe_unused]] const std::vector<std::size_t>& count) {
+#ifdef DLSM_MPI
+  const int n = size();
+  if (n <= 1) return;
+  DLSM_CHECK(first.size() == static_cast<std::size_t>(n) && count.size() == first.size(),
+             "all_gather_blocks: one block per rank");
+  // Counted in elements of `unit` bytes (MPI's counts are ints: 2^31 elements, not bytes).
+  std::vector<int> counts(count.size()), displs(count.size());
+  for (std::size_t r = 0; r < count.size(); ++r) {
+    DLSM_CHECK(first[r] + count[r] <= static_cast<std::size_t>(INT32_MAX),
+               "all_gather_blocks: more than 2^31 elements");
+    counts[r] = static_cast<int>(count[r]);
+    displs[r] = static_cast<int>(first[r]);
+  }
+  MPI_Datatype element;
+  MPI_Type_contiguous(static_cast<int>(unit), MPI_BYTE, &element);
+  MPI_Type_commit(&element);
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts.data(), displs.data(), element,
+                 MPI_COMM_WORLD);
+  MPI_Type_free(&element);
+#endif
+}
+
+std::uint64_t sum(std::uint64_t mine) {
+#ifdef DLSM_MPI
+  if (size() > 1) {
+    std::uint64_t total = 0;
+    MPI_Allreduce(&mine, &total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    return total;
+  }
+#endif
+  return mine;
+}
+
+double max(double mine) {
+#ifdef DLSM_MPI
+  if (size() > 1) {
+    double out = 0;
+    MPI_Allreduce(&mine, &out, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    return out;
+  }
+#endif
+  return mine;
+}
+
+bool any(bool mine) {
+#ifdef DLSM_MPI
+  if (size() > 1) {
+    int in = mine ? 1 : 0, out = 0;
+    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+    return out != 0;
+  }
+#endif
+  return mine;
+}
+
+std::vector<std::vector<char>> exchange([[maybe_unused]] const std::vector<Outgoing>& sends,
+                                        const std::vector<int>& from) {
+  std::vector<std::vector<char>> got(from.size());
+#ifdef DLSM_MPI
+  if (size() > 1) {
+    constexpr int kTag = 17;
+    std::vector<MPI_Request> req(sends.size());
+    for (std::size_t k = 0; k < sends.size(); ++k) {
+      DLSM_CHECK(sends[k].data.size() <= static_cast<std::size_t>(INT32_MAX),
+                 "exchange: a message above 2 GB");
+      MPI_Isend(sends[k].data.data(), static_cast<int>(sends[k].data.size()), MPI_CHAR, sends[k].peer, kTag,
+                MPI_COMM_WORLD, &req[k]);
+    }
+    for (std::size_t k = 0; k < from.size(); ++k) {
+      MPI_Status st;
+      MPI_Probe(from[k], kTag, MPI_COMM_WORLD, &st);
+      int count = 0;
+      MPI_Get_count(&st, MPI_CHAR, &count);
+      got[k].resize(static_cast<std::size_t>(count));
+      MPI_Recv(got[k].data(), count, MPI_CHAR, from[k], kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    }
+    MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+  }
+#endif
+  return got;
 }
 
 void abort_all(int code) {

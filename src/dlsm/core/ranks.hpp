@@ -1,9 +1,11 @@
 // The processes of a run started by mpirun (Open MPI, when dlsm is built with DLSM_MPI), or the one process
 // of a run without it: the only place the library talks to MPI. Today `dlsm sweep` uses it to run several
-// values at once, one per rank (docs/ARCHITECTURE.md, "Ranks"); one model on several ranks (a domain
-// decomposition) is not built yet, and the other commands refuse more than one rank.
+// values at once, one per rank, and `dlsm run` / `dlsm bench` to step one model on several ranks (a slab
+// decomposition, solver/domain.hpp; docs/ARCHITECTURE.md, "Ranks").
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -23,6 +25,25 @@ int size();
 
 // Every rank's text, in rank order, on every rank (a collective: every rank must call it).
 std::vector<std::string> all_gather(const std::string& mine);
+
+// Every rank's block of the array `data` (elements of `unit` bytes) to every rank, in place: rank r's block
+// is the elements [first[r], first[r] + count[r]) (a collective).
+void all_gather_blocks(void* data, std::size_t unit, const std::vector<std::size_t>& first,
+                       const std::vector<std::size_t>& count);
+
+// Sum, maximum and logical or over the ranks (collectives; any() also serves as a barrier).
+std::uint64_t sum(std::uint64_t mine);
+double max(double mine);
+bool any(bool mine);
+
+// One round of point-to-point messages: sends[k].data to rank sends[k].peer, and one message (of any size)
+// from each rank in `from`, returned in the order of `from`. Every rank that sends to another must be in its
+// `from` (the caller computes both from the same decomposition).
+struct Outgoing {
+  int peer;
+  std::vector<char> data;
+};
+std::vector<std::vector<char>> exchange(const std::vector<Outgoing>& sends, const std::vector<int>& from);
 
 // Ends every rank of the run with this exit code: for an error that only this rank has seen, which the
 // others would otherwise wait for in their next collective.

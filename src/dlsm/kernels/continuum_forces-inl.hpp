@@ -202,21 +202,26 @@ void continuum_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& l
 template <ContinuumLaw Law>
 void strain_and_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                        std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude,
-                       const IntegrationStep* then_integrate) {
+                       const IntegrationStep* then_integrate, const SlabWindow& window) {
   if (magnitude) magnitude->resize(p.x0.size());
   std::vector<std::vector<std::size_t>> broken(static_cast<std::size_t>(omp_get_max_threads()));
   const auto& sl = b.slabs;
   const std::size_t n = then_integrate ? then_integrate->n : 0;
+  const std::size_t first = then_integrate ? then_integrate->first : 0;
+  const std::size_t lo = window.strain.lo, hi = std::min(sl.count(), window.strain.hi);
+  const std::size_t force_lo = window.force.lo, force_hi = std::min(sl.count(), window.force.hi);
 #pragma omp parallel if (b.size() > kParallelMin)
   {
     auto& mine = broken[static_cast<std::size_t>(omp_get_thread_num())];
     for_slabs_fused(
-        sl.count(), [&](std::size_t s) { strain_slab(p, b, s); },
-        [&](std::size_t s) { force_slab(p, b, laws, s, mine, magnitude); },
+        lo, hi, [&](std::size_t s) { strain_slab(p, b, s); },
         [&](std::size_t s) {
-          const std::size_t first = std::min(n, s * sl.width);
+          if (s >= force_lo && s < force_hi) force_slab(p, b, laws, s, mine, magnitude);
+        },
+        [&](std::size_t s) {
+          const std::size_t from = std::max(first, std::min(n, s * sl.width));
           const std::size_t last = s + 1 == sl.count() ? n : std::min(n, (s + 1) * sl.width);
-          integrate_range(p, *then_integrate, first, last);
+          if (from < last) integrate_range(p, *then_integrate, from, last);
         },
         then_integrate != nullptr);
   }

@@ -87,18 +87,22 @@ void compute_bond_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>
 // those forces (bitwise kernels().integrate after the sweep): for a step whose forces come from the
 // continuum bonds alone (no joint bonds, no loads). In large kinematics: the large strain and force
 // passes, then the integration, one after the other.
+//
+// With a window (a distributed step, solver/domain.hpp), the strain pass visits only window.strain's slabs
+// and the force pass window.force's (small kinematics only).
 template <ContinuumLaw Law>
 void compute_strain_and_forces(Particles& p, ContinuumBonds& b, const std::vector<Law>& laws,
                                std::vector<std::size_t>& newly_broken, std::vector<double>* magnitude,
-                               const IntegrationStep* then_integrate = nullptr) {
+                               const IntegrationStep* then_integrate = nullptr,
+                               const SlabWindow& window = {}) {
   if (p.large_kinematics()) {
     large_strain(p, b);
     large_continuum_forces(p, b, laws, newly_broken, magnitude);
     if (then_integrate) kernels().integrate(p, *then_integrate);
     return;
   }
-  std::get<StepSweepFn<Law>>(kernels().strain_and_forces)(p, b, laws, newly_broken, magnitude,
-                                                          then_integrate);
+  std::get<StepSweepFn<Law>>(kernels().strain_and_forces)(p, b, laws, newly_broken, magnitude, then_integrate,
+                                                          window);
 }
 
 }  // namespace dlsm

@@ -23,13 +23,14 @@ struct JointEvent {
   std::uint8_t event;  // kJointBrokeTension or kJointBrokeShear
 };
 
-// The central-difference update of particles [0, n): prescribed components keep their velocity.
+// The central-difference update of particles [first, n): prescribed components keep their velocity.
 struct IntegrationStep {
   double dt = 0;
   double local_damping = 0;
   double viscous_damping = 0;
   Vec3 gravity = Vec3::Zero();
   std::size_t n = 0;
+  std::size_t first = 0;  // a distributed step's first owned particle (solver/domain.hpp)
 };
 
 template <class Law>
@@ -37,9 +38,10 @@ using ContinuumForcesFn = void (*)(Particles&, ContinuumBonds&, const std::vecto
                                    std::vector<std::size_t>&, std::vector<double>*);
 template <class Law>
 using StepSweepFn = void (*)(Particles&, ContinuumBonds&, const std::vector<Law>&, std::vector<std::size_t>&,
-                             std::vector<double>*, const IntegrationStep*);
+                             std::vector<double>*, const IntegrationStep*, const SlabWindow&);
 template <class Law>
-using JointForcesFn = void (*)(Particles&, JointGroup<Law>&, std::vector<JointEvent>&, std::vector<double>*);
+using JointForcesFn = void (*)(Particles&, JointGroup<Law>&, std::vector<JointEvent>&, std::vector<double>*,
+                               SlabRange);
 
 // The kernels of one target.
 struct KernelTable {

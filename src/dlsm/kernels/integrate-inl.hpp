@@ -48,13 +48,14 @@ inline void integrate_range(Particles& p, const IntegrationStep& st, std::size_t
   }
 }
 
-// Particles [0, st.n), in parallel (element-wise: the same bits for any split).
+// Particles [st.first, st.n), in parallel (element-wise: the same bits for any split).
 inline void integrate(Particles& p, const IntegrationStep& st) {
-  const std::size_t n = st.n;
+  const std::size_t first = std::min(st.first, st.n), count = st.n - first;
   constexpr std::size_t kChunk = 4096;
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::size_t c = 0; c < chunks; ++c) integrate_range(p, st, c * kChunk, std::min(n, (c + 1) * kChunk));
+  const std::size_t chunks = (count + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) if (count > kParallelMin)
+  for (std::size_t c = 0; c < chunks; ++c)
+    integrate_range(p, st, first + c * kChunk, first + std::min(count, (c + 1) * kChunk));
 }
 
 }  // namespace HWY_NAMESPACE

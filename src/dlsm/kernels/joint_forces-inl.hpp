@@ -25,7 +25,7 @@ namespace HWY_NAMESPACE {
 // Bonds that break are appended to events in increasing bond order.
 template <class Law>
 void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& events,
-                  std::vector<double>* magnitude) {
+                  std::vector<double>* magnitude, SlabRange window) {
   if (g.size() == 0) return;
   const int nthreads = omp_get_max_threads();
   std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(nthreads));
@@ -35,7 +35,7 @@ void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& eve
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
     for (std::size_t parity = 0; parity < 2; ++parity)
-      for_slabs_of_parity(sl.count(), parity, [&](std::size_t s) {
+      for_slabs_of_parity(window.lo, std::min(sl.count(), window.hi), parity, [&](std::size_t s) {
         for (std::size_t e = sl.begin[s], e1 = sl.begin[s + 1]; e < e1; ++e) {
           const auto i = static_cast<std::size_t>(g.i[e]);
           const auto j = static_cast<std::size_t>(g.j[e]);

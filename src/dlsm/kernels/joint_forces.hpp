@@ -25,12 +25,13 @@ DLSM_INLINE JointKinematics joint_kinematics(const Particles& p, const JointBond
 // Adds the forces of the group's bonds to p.f (and |F| to magnitude, when given) and updates their history.
 // Bonds that break are appended to events in increasing bond order. Runs the active kernel (kernels()), or
 // the large-kinematics pass (kernels/large.hpp) when p.large_kinematics().
+// With a window (a distributed step), only the bonds of its slabs.
 template <class Group>
-void add_joint_forces(Particles& p, Group& g, std::vector<JointEvent>& events,
-                      std::vector<double>* magnitude) {
+void add_joint_forces(Particles& p, Group& g, std::vector<JointEvent>& events, std::vector<double>* magnitude,
+                      SlabRange window = {}) {
   using Law = typename Group::Law;
   if (p.large_kinematics()) return large_joint_forces(p, g, events, magnitude);
-  std::get<JointForcesFn<Law>>(kernels().joint_forces)(p, g, events, magnitude);
+  std::get<JointForcesFn<Law>>(kernels().joint_forces)(p, g, events, magnitude, window);
 }
 
 // The force on i of joint bond e of group g (respond() is pure: evaluating it again does not change the

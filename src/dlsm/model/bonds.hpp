@@ -51,6 +51,17 @@ struct LaneBlockInfo {
 };
 static_assert(sizeof(LaneBlockInfo) == 12);
 
+// The slabs [lo, hi) a pass visits: a distributed step's share (solver/domain.hpp); all of them by default.
+struct SlabRange {
+  std::size_t lo = 0;
+  std::size_t hi = static_cast<std::size_t>(-1);
+};
+// The continuum bonds' windows of a step: the strain pass and the force pass.
+struct SlabWindow {
+  SlabRange strain;
+  SlabRange force;
+};
+
 struct BondSlabs {
   std::size_t width = 1;
   std::vector<std::size_t> begin{0, 0};

@@ -31,6 +31,15 @@ void for_slabs_of_parity(std::size_t nslabs, std::size_t parity, Task&& task) {
   for (std::size_t k = 0; k < ntasks; ++k) task(parity + 2 * k);
 }
 
+// The same over the slabs [lo, hi) only (a distributed step's window, bonds.hpp SlabRange).
+template <class Task>
+void for_slabs_of_parity(std::size_t lo, std::size_t hi, std::size_t parity, Task&& task) {
+  const std::size_t first = lo + ((lo % 2) != parity ? 1 : 0);
+  const std::size_t ntasks = hi > first ? (hi - first + 1) / 2 : 0;
+#pragma omp for schedule(static)
+  for (std::size_t k = 0; k < ntasks; ++k) task(first + 2 * k);
+}
+
 // Particles [first, last) that the even slab s is the first to write: slabs s and s + 1 (the last even
 // slab takes everything up to n). The even phase covers every particle exactly once.
 inline std::pair<std::size_t, std::size_t> even_slab_particles(const BondSlabs& sl, std::size_t s,
@@ -77,21 +86,27 @@ void for_slabs_even_first(std::size_t lo, std::size_t hi, Fn&& fn) {
 // (which need it, or must follow one that does) and pass_c on bd - 3 .. bd + 2 run after a barrier:
 // pass_a, then pass_b on the even ones, then on the odd ones, then pass_c. With fewer than 3 pairs per
 // thread it runs the passes one after the other.
+//
+// Over the slabs [lo, hi) (lo even): a distributed step's window (solver/domain.hpp); the passes themselves
+// skip the slabs of the window they do not own.
 template <class PassA, class PassB, class PassC>
-void for_slabs_fused(std::size_t nslabs, PassA&& pass_a, PassB&& pass_b, PassC&& pass_c, bool run_c) {
+void for_slabs_fused(std::size_t lo, std::size_t hi, PassA&& pass_a, PassB&& pass_b, PassC&& pass_c,
+                     bool run_c) {
+  assert(lo % 2 == 0);
   const auto nthreads = static_cast<std::size_t>(omp_get_num_threads());
   const auto me = static_cast<std::size_t>(omp_get_thread_num());
-  const std::size_t pairs = nslabs / 2;  // an odd last slab goes to the last thread
+  const std::size_t nslabs = hi;
+  const std::size_t pairs = (hi - lo) / 2;  // an odd last slab goes to the last thread
   if (pairs < 3 * nthreads) {
-    for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(nslabs, parity, pass_a);
-    for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(nslabs, parity, pass_b);
+    for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(lo, hi, parity, pass_a);
+    for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(lo, hi, parity, pass_b);
     if (run_c)
-      for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(nslabs, parity, pass_c);
+      for (std::size_t parity = 0; parity < 2; ++parity) for_slabs_of_parity(lo, hi, parity, pass_c);
     return;
   }
-  auto first_slab = [&](std::size_t t) { return t >= nthreads ? nslabs : 2 * (t * pairs / nthreads); };
+  auto first_slab = [&](std::size_t t) { return t >= nthreads ? nslabs : lo + 2 * (t * pairs / nthreads); };
   const std::size_t a = first_slab(me), b = first_slab(me + 1);
-  const bool left = a > 0, right = b < nslabs;
+  const bool left = a > lo, right = b < nslabs;
   // pass_a on [a, b) but for slab b - 1 at a right boundary; pass_b on [a + 2, b - 3) and pass_c on
   // [a + 3, b - 3) (or to the ends of the slab range).
   const std::size_t a_end = right ? b - 1 : b;
@@ -107,12 +122,12 @@ void for_slabs_fused(std::size_t nslabs, PassA&& pass_a, PassB&& pass_b, PassC&&
   auto drain = [&] {
     for (; next_b < queue_b.size(); ++next_b) {
       const std::size_t s = queue_b[next_b];
-      if (!(ran_a(s) && ran_a(s + 1) && (s == 0 || ran_a(s - 1)))) break;
+      if (!(ran_a(s) && ran_a(s + 1) && (s == lo || ran_a(s - 1)))) break;
       pass_b(s);
       done_b[s - a] = 1;
     }
     if (run_c)
-      for (; next_c < c_hi && ran_b(next_c) && (next_c == 0 || ran_b(next_c - 1)); ++next_c) pass_c(next_c);
+      for (; next_c < c_hi && ran_b(next_c) && (next_c == lo || ran_b(next_c - 1)); ++next_c) pass_c(next_c);
   };
   for_slabs_even_first(a, a_end, [&](std::size_t s) {
     pass_a(s);

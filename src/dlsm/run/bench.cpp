@@ -17,6 +17,7 @@
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
 #include "dlsm/core/memory.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/io/checkpoint.hpp"
 #include "dlsm/joints/geometry.hpp"
 #include "dlsm/kernels/dispatch.hpp"
@@ -210,11 +211,13 @@ void describe(BenchRecord& r, const Model& m, const BenchOptions& o, Kinematics 
   r.joint_planes = planes;
   r.steps = o.steps;
   r.threads = omp_get_max_threads();
+  r.ranks = ranks::size();
   r.repeat = o.repeat;
   r.dt = dt;
   r.build_seconds = build_seconds;
   r.seconds_per_step = r.seconds / o.steps;
   r.particle_steps_per_second = double(r.particles) * o.steps / r.seconds;
+  r.exchange_fraction = r.seconds > 0 ? r.exchange_seconds / r.seconds : 0.0;
   r.bond_steps_per_second = double(r.bonds) * o.steps / r.seconds;
   {
     BenchModelCounts c;
@@ -275,13 +278,28 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
     for (int rep = 0; rep < o.repeat; ++rep) {
       reset(m, o.seed);
       Solver solver(m, dt, kinematics);
-      solver.step();  // warm-up: first touch, thread pool start (and the first contact list)
+      solver.distribute();  // under mpirun: this rank's share of the block (solver/domain.hpp)
+      solver.step();        // warm-up: first touch, thread pool start (and the first contact list)
       const auto builds0 = m.contacts.builds;
       const double build_s0 = m.contacts.build_seconds;
+      const double exchange0 = solver.exchange_seconds();
+      const std::size_t sent0 = solver.bytes_sent();
       r.contact_first_build_seconds = build_s0;  // the warm-up step's build: the cost of one
+      (void)ranks::any(false);                   // the ranks start the timed steps together
       const auto t0 = Clock::now();
       for (int s = 0; s < o.steps; ++s) solver.step();
-      r.seconds = std::min(r.seconds, seconds_since(t0));
+      // A distributed run takes as long as its slowest rank.
+      const double seconds = ranks::max(seconds_since(t0));
+      if (seconds < r.seconds) {
+        r.exchange_seconds = ranks::max(solver.exchange_seconds() - exchange0);
+        r.bytes_sent_per_rank_step =
+            double(ranks::sum(solver.bytes_sent() - sent0)) / double(ranks::size()) / double(o.steps);
+      } else {
+        (void)ranks::max(0.0);  // the same collectives on every rank
+        (void)ranks::sum(0);
+      }
+      r.seconds = std::min(r.seconds, seconds);
+      solver.synchronize();  // every rank's copy of the state is the serial run's
       r.contact_builds = static_cast<long long>(m.contacts.builds - builds0);
       r.contact_build_seconds = m.contacts.build_seconds - build_s0;
       r.touching_contacts = static_cast<long long>(solver.quick_metrics().contacts);
@@ -316,6 +334,10 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
                  {"joint_planes", r.joint_planes},
                  {"steps", r.steps},
                  {"threads", r.threads},
+                 {"ranks", r.ranks},
+                 {"exchange_seconds", r.exchange_seconds},
+                 {"exchange_fraction", r.exchange_fraction},
+                 {"bytes_sent_per_rank_step", r.bytes_sent_per_rank_step},
                  {"repeat", r.repeat},
                  {"contacts", r.contacts},
                  {"contact_builds", r.contact_builds},
@@ -365,6 +387,13 @@ std::string format_report(const std::vector<BenchRecord>& records) {
                     double(r.peak_rss_bytes) / 1048576.0, r.peak_bytes_per_particle);
   s += fmt::format("kinetic energy after the steps: {:.17g}, state digest {:016x}\n", f.kinetic_energy,
                    f.state_digest);
+  if (f.ranks > 1)
+    for (const auto& r : records)
+      s += fmt::format(
+          "{} MPI ranks x {} threads: boundary exchange {:.4f} s ({:.1f} % of the steps, slowest rank), "
+          "{:.0f} "
+          "bytes sent per rank per step\n",
+          r.ranks, r.threads, r.exchange_seconds, 100 * r.exchange_fraction, r.bytes_sent_per_rank_step);
   if (f.contacts)
     for (const auto& r : records)
       s += fmt::format(

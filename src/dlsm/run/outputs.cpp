@@ -48,13 +48,15 @@ void write_summary(const fs::path& dir, const nlohmann::json& summary) {
 }
 
 Outputs::Outputs(const fs::path& dir, const io::CaseSpec& c, const Model& m, std::vector<Monitor> monitors,
-                 const io::CheckpointHeader* resume)
+                 const io::CheckpointHeader* resume, bool files)
     : dir_(dir),
       case_(c),
       monitors_(std::move(monitors)),
       pvd_(dir / "particles.pvd"),
       bonds_pvd_(dir / "bonds.pvd"),
-      contacts_pvd_(dir / "contacts.pvd") {
+      contacts_pvd_(dir / "contacts.pvd"),
+      files_(files) {
+  if (!files_) return;
   std::string header =
       "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
       "sliding_joint";
@@ -133,6 +135,7 @@ void write_dfn(const fs::path& dir, const joints::DfnNetwork& net, bool vtk) {
 }
 
 void Outputs::history_row(const Solver& s, const std::string& stage, const Metrics& mt) {
+  if (!files_) return;
   if (s.steps() == last_row_step_) return;
   last_row_step_ = s.steps();
   const auto& p = s.model().particles;
@@ -151,6 +154,7 @@ void Outputs::history_row(const Solver& s, const std::string& stage, const Metri
 }
 
 void Outputs::broken(const Solver& s) {
+  if (!files_) return;
   const auto& m = s.model();
   for (const auto& b : s.last_broken()) {
     Index i = 0, j = 0;
@@ -172,6 +176,7 @@ void Outputs::broken(const Solver& s) {
 }
 
 void Outputs::flush() {
+  if (!files_) return;
   const interrupt::WriteSection section;
   history_.flush();
   broken_.flush();
@@ -180,6 +185,7 @@ void Outputs::flush() {
 }
 
 void Outputs::snapshot(Solver& s) {
+  if (!files_) return;
   if (!case_.output.vtk) return;
   auto& m = s.model();
   const auto& p = m.particles;

@@ -21,9 +21,10 @@ namespace dlsm {
 class Outputs {
  public:
   // With `resume`, the CSV files keep their rows up to the checkpoint's step and grow from there, and the
-  // .pvd series restart from the frames the checkpoint lists.
+  // .pvd series restart from the frames the checkpoint lists. Without `files` (the ranks of a distributed
+  // run but the first) nothing is written.
   Outputs(const std::filesystem::path& dir, const io::CaseSpec& c, const Model& m,
-          std::vector<Monitor> monitors, const io::CheckpointHeader* resume);
+          std::vector<Monitor> monitors, const io::CheckpointHeader* resume, bool files = true);
 
   // A row of history.csv; none if a row of this step was written already (a stage whose last step is a
   // history step).
@@ -54,6 +55,7 @@ class Outputs {
   io::PvdSeries contacts_pvd_;
   int frame_ = 0;
   long long last_row_step_ = -1;  // step of the last history row
+  bool files_ = true;
 };
 
 // Opens a CSV for appending with `header`; on resume keeps the header and the rows whose first column (step)

@@ -10,6 +10,7 @@
 #include "dlsm/core/atomic_file.hpp"
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/log.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/kernels/dispatch.hpp"
 #include "dlsm/model/crack_tensor.hpp"
 #include "dlsm/run/diagnostics.hpp"
@@ -180,6 +181,7 @@ class Run::Impl {
 
   const CaseSpec c_;
   const RunOptions opt_;
+  const bool writer_ = !opt_.distributed || ranks::rank() == 0;  // writes the outputs
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::optional<io::CheckpointHeader> resume_;
   std::optional<OutputDir> dir_;  // created, locked and owned before anything is written into it
@@ -223,6 +225,7 @@ Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
       model_(build_case_model(c_)),
       ts_(choose_time_step(model_, c_)),
       solver_(model_, ts_.dt, c_.kinematics) {
+  if (opt_.distributed) solver_.distribute();
   // Every selection is resolved before anything is written, so bad input stops the run cleanly.
   validate_selections(model_, c_);
   std::vector<Monitor> monitors = resolve_monitors(model_, c_);
@@ -233,14 +236,26 @@ Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
                                    opt_.resume->string(), resume_->clock.stage_index + 1, c_.stages.size()));
     first_stage_ = static_cast<std::size_t>(resume_->clock.stage_index);
   }
-  if (outputs_resume())
-    dir_.emplace(opt_.out_dir, OutputDir::Mode::kContinue, resume_->run_id, false);
-  else
-    dir_.emplace(opt_.out_dir, OutputDir::Mode::kFresh, OutputDir::new_run_id(), opt_.replace_outputs);
-  write_resolved(opt_.out_dir, c_, model_, ts_);
+  if (writer_) {
+    if (outputs_resume())
+      dir_.emplace(opt_.out_dir, OutputDir::Mode::kContinue, resume_->run_id, false);
+    else
+      dir_.emplace(opt_.out_dir, OutputDir::Mode::kFresh, OutputDir::new_run_id(), opt_.replace_outputs);
+    write_resolved(opt_.out_dir, c_, model_, ts_);
+  }
+  if (solver_.domain().distributed()) {
+    const auto& d = solver_.domain();
+    std::size_t largest = 0, smallest = model_.particles.x0.size();
+    for (const auto& sh : d.shares) {
+      largest = std::max(largest, sh.owned.size());
+      smallest = std::min(smallest, sh.owned.size());
+    }
+    log::info("{} MPI ranks: {} to {} particles each, in runs of {}-particle slabs", d.size, smallest,
+              largest, model_.bonds.slabs.width);
+  }
   log::info("time step {:.4g} s (safety factor {}), results in {}", ts_.dt, c_.safety_factor,
             opt_.out_dir.string());
-  out_.emplace(opt_.out_dir, c_, model_, std::move(monitors), outputs_resume());
+  out_.emplace(opt_.out_dir, c_, model_, std::move(monitors), outputs_resume(), writer_);
   blowup_ = 10.0 * model_.diagonal();
   checkpoint_file_ = opt_.out_dir / "checkpoint.h5";
   std::ostringstream text;
@@ -268,6 +283,10 @@ void Run::Impl::checkpoint(int stage_index, long long stage_step) {
   h.clock = {stage_index, stage_step, solver_.clock()};
   h.particle_frames = out_->particle_frames();
   h.bond_frames = out_->bond_frames();
+  if (!writer_) {
+    result_.checkpoint = checkpoint_file_;
+    return;
+  }
   h.run_id = dir_->run_id();
   io::write_checkpoint(checkpoint_file_, h, model_);
   result_.checkpoint = checkpoint_file_;
@@ -383,7 +402,7 @@ RunResult Run::Impl::finish() {
     result_.contact_force_seconds = c.force_seconds;
   }
   for (const auto& mon : out_->monitors()) result_.monitors[mon.name] = monitor_values(model_.particles, mon);
-  write_summary(opt_.out_dir, summary());
+  if (writer_) write_summary(opt_.out_dir, summary());
   return result_;
 }
 
@@ -435,6 +454,21 @@ bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, S
   const bool check = ((k + 1) % st.check_every == 0) || ((solver_.steps() + 1) % history_every == 0);
   solver_.step(check);
   ++k;
+  // A distributed run makes every rank's state whole before anything reads it: at the steps that measure,
+  // write or may stop (the stop request is read there, the same on every rank).
+  bool synced = !opt_.distributed;
+  if (opt_.distributed) {
+    const long long steps = solver_.steps();
+    const bool snapshot_due = c_.output.snapshot_every > 0 && steps % c_.output.snapshot_every == 0;
+    const bool stop_due = opt_.stop_after_steps > 0 && steps >= opt_.stop_after_steps;
+    const bool checkpoint_due =
+        (opt_.checkpoint_every_steps > 0 && steps % opt_.checkpoint_every_steps == 0) ||
+        solver_.time() >= next_checkpoint_time_ - 1e-12 * ts_.dt;
+    if (check || snapshot_due || stop_due || checkpoint_due || k >= plan.limit) {
+      solver_.synchronize();
+      synced = true;
+    }
+  }
   out_->broken(solver_);
   if (check) {
     const bool history = solver_.steps() % history_every == 0;
@@ -467,7 +501,8 @@ bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, S
     last_progress_ = elapsed();
     progress(si, k, plan.planned, ratio, false);
   }
-  const bool interrupted = opt_.stop && opt_.stop->load();
+  bool interrupted = opt_.stop && opt_.stop->load();
+  if (opt_.distributed) interrupted = synced && ranks::any(interrupted);
   const bool stop_here = opt_.stop_after_steps > 0 && solver_.steps() >= opt_.stop_after_steps;
   if (interrupted || stop_here) {
     checkpoint(static_cast<int>(si), k);

@@ -45,6 +45,9 @@ struct RunOptions {
   // New outputs into a directory that holds another run's results: replace them (--force) instead of
   // refusing.
   bool replace_outputs = false;
+  // Step the model on every MPI rank (solver/domain.hpp; `mpirun -np P dlsm run`): every rank must make
+  // the Run with the same case and options; rank 0 writes the outputs, the others none.
+  bool distributed = false;
 };
 
 enum class RunStatus {

@@ -1,11 +1,15 @@
 #include "dlsm/solver/solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numbers>
+#include <type_traits>
 
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/parallel.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/kernels/contact_forces.hpp"
 #include "dlsm/kernels/continuum_forces.hpp"
 #include "dlsm/kernels/dispatch.hpp"
@@ -82,7 +86,12 @@ void Solver::step(bool measure) {
   std::vector<double>* magnitude = measure ? &magnitude_ : nullptr;
   const Vec3 g = cond_.gravity * cond_.gravity_scale(clock_.stage_time);
   const std::size_t n = static_cast<std::size_t>(p.n_owned);
-  const IntegrationStep integration{dt_, cond_.damping.local, cond_.damping.viscous, g, n};
+  // A distributed step (solver/domain.hpp) integrates this rank's particles and evaluates the bonds that
+  // touch them; the rest of the arrays are read as ghosts or not at all.
+  const bool dist = domain_.distributed();
+  const RankShare* share = dist ? &domain_.mine() : nullptr;
+  const IntegrationStep integration{dt_, cond_.damping.local,          cond_.damping.viscous,
+                                    g,   dist ? share->owned.last : n, dist ? share->owned.first : 0};
   // Prescribed velocities at t + dt/2 (the bond passes do not read v).
   auto prescribe_velocities = [&] {
     for (const auto& vc : cond_.constraints) {
@@ -99,25 +108,43 @@ void Solver::step(bool measure) {
   if (fused) prescribe_velocities();
   newly_broken_.clear();
   with_continuum_laws(model_, [&](const auto& laws) {
-    compute_strain_and_forces(p, b, laws, newly_broken_, magnitude, fused ? &integration : nullptr);
+    compute_strain_and_forces(p, b, laws, newly_broken_, magnitude, fused ? &integration : nullptr,
+                              dist ? share->window : SlabWindow{});
   });
   last_broken_.clear();
-  for (std::size_t e : newly_broken_) {
-    remove_from_moment(p, b, e);
-    last_broken_.push_back({clock_.steps, clock_.time, kContinuumGroup, e, b.state[e] == kBrokenTension});
+  if (!dist) {
+    for (std::size_t e : newly_broken_) {
+      remove_from_moment(p, b, e);
+      last_broken_.push_back({clock_.steps, clock_.time, kContinuumGroup, e, b.state[e] == kBrokenTension});
+    }
+    clock_.broken_continuum += newly_broken_.size();
+  } else {
+    // The moments change after the boundary exchange, with the neighbours' breaks, in bond order. This
+    // rank reports the bonds of its own slabs.
+    const std::size_t lo = b.slabs.begin[share->slab_first], hi = b.slabs.begin[share->slab_last];
+    for (std::size_t e : newly_broken_)
+      if (e >= lo && e < hi) {
+        own_events_.push_back({clock_.steps, clock_.time, kContinuumGroup, e, b.state[e] == kBrokenTension});
+        ++own_broken_continuum_;
+      }
   }
   int group = 0;
-  std::size_t joint_broken = 0;
   for_each_group(model_.joint_groups, [&](auto& jg) {
     joint_events_.clear();
-    add_joint_forces(p, jg, joint_events_, magnitude);
-    for (const auto& ev : joint_events_)
-      last_broken_.push_back({clock_.steps, clock_.time, group, ev.bond, ev.event == kJointBrokeTension});
-    joint_broken += joint_events_.size();
+    add_joint_forces(p, jg, joint_events_, magnitude,
+                     dist ? share->joint[static_cast<std::size_t>(group)] : SlabRange{});
+    for (const auto& ev : joint_events_) {
+      const BrokenBond broken{clock_.steps, clock_.time, group, ev.bond, ev.event == kJointBrokeTension};
+      if (!dist) {
+        last_broken_.push_back(broken);
+        ++clock_.broken_joint;
+      } else if (share->owned.contains(static_cast<std::size_t>(std::min(jg.i[ev.bond], jg.j[ev.bond])))) {
+        own_events_.push_back(broken);
+        ++own_broken_joint_;
+      }
+    }
     ++group;
   });
-  clock_.broken_continuum += newly_broken_.size();
-  clock_.broken_joint += joint_broken;
   if (model_.contacts.enabled) add_contacts(magnitude);
 
   if (!fused) {
@@ -129,6 +156,17 @@ void Solver::step(bool measure) {
     }
     prescribe_velocities();
     if (measure) {
+      if (dist) {  // the ratio is a sum over every particle, in the serial order
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<std::size_t> first, count;
+        for (const auto& sh : domain_.shares) {
+          first.push_back(sh.owned.first);
+          count.push_back(sh.owned.size());
+        }
+        ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count);
+        ranks::all_gather_blocks(magnitude_.data(), sizeof(double), first, count);
+        sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
       const double ratio_num = deterministic_sum(n, [&](std::size_t i) {
         Vec3 F = p.f[i] + p.mass[i] * g;
         for (int c = 0; c < 3; ++c)
@@ -144,9 +182,159 @@ void Solver::step(bool measure) {
     // The central-difference update with damping (kernels/integrate-inl.hpp), on the active kernel.
     kernels().integrate(p, integration);
   }
+  if (dist) exchange_boundary();
   clock_.time += dt_;
   clock_.stage_time += dt_;
   ++clock_.steps;
+}
+
+void Solver::distribute() {
+  if (ranks::size() <= 1) return;
+  domain_ = decompose(model_, ranks::rank(), ranks::size());
+  synced_clock_ = clock_;
+  own_broken_continuum_ = own_broken_joint_ = 0;
+}
+
+namespace {
+
+template <class T>
+void append_bytes(std::vector<char>& buf, const T* data, std::size_t count) {
+  const auto* c = reinterpret_cast<const char*>(data);
+  buf.insert(buf.end(), c, c + count * sizeof(T));
+}
+
+template <class T>
+const char* read_bytes(const char* at, const char* end, T* data, std::size_t count) {
+  DLSM_CHECK(at + count * sizeof(T) <= end, "boundary message shorter than its content");
+  std::memcpy(static_cast<void*>(data), at, count * sizeof(T));
+  return at + count * sizeof(T);
+}
+
+}  // namespace
+
+// To each neighbour: the displacements of its ghosts that this rank owns, and the continuum bonds of this
+// rank's slabs that broke this step and that its strain pass reads but its force pass does not evaluate.
+// From each: the same. Then the moment matrices of every bond broken in this rank's window change, in bond
+// order (the serial order).
+void Solver::exchange_boundary() {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto& p = model_.particles;
+  auto& b = model_.bonds;
+  const RankShare& me = domain_.mine();
+  const std::size_t own_lo = b.slabs.begin[me.slab_first], own_hi = b.slabs.begin[me.slab_last];
+  std::vector<ranks::Outgoing> sends;
+  std::vector<int> from;
+  std::vector<ParticleRange> from_range;
+  for (int q = 0; q < domain_.size; ++q) {
+    if (q == domain_.rank) continue;
+    const ParticleRange out = ghosts_from(domain_, domain_.rank, q);
+    if (out.size() > 0) {
+      const RankShare& dst = domain_.shares[static_cast<std::size_t>(q)];
+      std::vector<std::uint64_t> breaks;
+      for (std::size_t e : newly_broken_) {
+        if (e < own_lo || e >= own_hi) continue;
+        const std::size_t s = static_cast<std::size_t>(std::min(b.i[e], b.j[e])) / b.slabs.width;
+        const bool read = s >= dst.window.strain.lo && s < dst.window.strain.hi;
+        const bool evaluated = s >= dst.window.force.lo && s < dst.window.force.hi;
+        if (read && !evaluated) breaks.push_back(e);
+      }
+      ranks::Outgoing msg{q, {}};
+      msg.data.reserve(out.size() * sizeof(Vec3) + (1 + 2 * breaks.size()) * sizeof(std::uint64_t));
+      append_bytes(msg.data, p.u.data() + out.first, out.size());
+      const std::uint64_t nb = breaks.size();
+      append_bytes(msg.data, &nb, 1);
+      append_bytes(msg.data, breaks.data(), breaks.size());
+      for (std::uint64_t e : breaks) {
+        const std::uint64_t st = b.state[e];
+        append_bytes(msg.data, &st, 1);
+      }
+      bytes_sent_ += msg.data.size();
+      sends.push_back(std::move(msg));
+    }
+    const ParticleRange in = ghosts_from(domain_, q, domain_.rank);
+    if (in.size() > 0) {
+      from.push_back(q);
+      from_range.push_back(in);
+    }
+  }
+  const auto got = ranks::exchange(sends, from);
+  std::vector<std::size_t> window_breaks = newly_broken_;
+  for (std::size_t k = 0; k < got.size(); ++k) {
+    const char* at = got[k].data();
+    const char* end = at + got[k].size();
+    at = read_bytes(at, end, p.u.data() + from_range[k].first, from_range[k].size());
+    std::uint64_t nb = 0;
+    at = read_bytes(at, end, &nb, 1);
+    std::vector<std::uint64_t> breaks(nb), states(nb);
+    at = read_bytes(at, end, breaks.data(), nb);
+    at = read_bytes(at, end, states.data(), nb);
+    for (std::size_t q = 0; q < nb; ++q) {
+      DLSM_CHECK(breaks[q] < b.size(), "boundary message names a bond beyond the bond count");
+      b.state[breaks[q]] = static_cast<std::uint8_t>(states[q]);
+      window_breaks.push_back(breaks[q]);
+    }
+  }
+  std::sort(window_breaks.begin(), window_breaks.end());
+  for (std::size_t e : window_breaks) remove_from_moment(p, b, e);
+  exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void Solver::synchronize() {
+  if (!domain_.distributed()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto& p = model_.particles;
+  auto& b = model_.bonds;
+  std::vector<std::size_t> first, count;
+  for (const auto& sh : domain_.shares) {
+    first.push_back(sh.owned.first);
+    count.push_back(sh.owned.size());
+  }
+  for (auto* arr : {&p.u, &p.v, &p.f}) ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count);
+  for (int c = 0; c < 6; ++c) {
+    ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count);
+    ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count);
+  }
+  if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count);
+  // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
+  std::vector<std::size_t> bfirst, bcount;
+  for (const auto& sh : domain_.shares) {
+    bfirst.push_back(b.slabs.begin[sh.slab_first]);
+    bcount.push_back(b.slabs.begin[sh.slab_last] - b.slabs.begin[sh.slab_first]);
+  }
+  ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount);
+  for_each_group(model_.joint_groups, [&](auto& g) {
+    using State = typename std::decay_t<decltype(g.state)>::value_type;
+    // Flags, doubles and fixed-size Eigen vectors (arrays of doubles, no pointers): sent as bytes, like u.
+    static_assert(std::is_standard_layout_v<State> || std::is_trivially_destructible_v<State>);
+    if (g.size() == 0) return;
+    std::vector<std::size_t> gfirst, gcount;
+    for (const auto& sh : domain_.shares) {
+      const auto [lo, hi] = owned_bonds(g, sh.owned);
+      gfirst.push_back(lo);
+      gcount.push_back(hi - lo);
+    }
+    ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount);
+  });
+  // The breaks since the last call, in the serial order: step, then continuum before joint groups, then
+  // bond.
+  std::string mine(own_events_.size() * sizeof(BrokenBond), '\0');
+  if (!own_events_.empty()) std::memcpy(mine.data(), own_events_.data(), mine.size());
+  own_events_.clear();
+  last_broken_.clear();
+  for (const auto& text : ranks::all_gather(mine)) {
+    const std::size_t k = text.size() / sizeof(BrokenBond);
+    const std::size_t at = last_broken_.size();
+    last_broken_.resize(at + k);
+    if (k) std::memcpy(static_cast<void*>(last_broken_.data() + at), text.data(), k * sizeof(BrokenBond));
+  }
+  std::sort(last_broken_.begin(), last_broken_.end(), [](const BrokenBond& x, const BrokenBond& y) {
+    if (x.step != y.step) return x.step < y.step;
+    if (x.group != y.group) return x.group < y.group;
+    return x.bond < y.bond;
+  });
+  clock_.broken_continuum = synced_clock_.broken_continuum + ranks::sum(own_broken_continuum_);
+  clock_.broken_joint = synced_clock_.broken_joint + ranks::sum(own_broken_joint_);
+  sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 void Solver::add_contacts(std::vector<double>* magnitude) {

@@ -10,6 +10,7 @@
 #include "dlsm/kernels/joint_forces.hpp"
 #include "dlsm/model/model.hpp"
 #include "dlsm/solver/conditions.hpp"
+#include "dlsm/solver/domain.hpp"
 #include "dlsm/solver/settings.hpp"
 
 namespace dlsm {
@@ -71,6 +72,21 @@ class Solver {
   // Advances one step. With measure = true the unbalanced-force ratio is evaluated for this step.
   void step(bool measure = false);
 
+  // Steps this model on every rank of the MPI run from now on (solver/domain.hpp): each rank integrates
+  // its share and exchanges its boundary with its neighbours every step. Every rank must call it, and
+  // then call step() and synchronize() at the same points. Throws InputError for what a distributed step
+  // does not support. On one rank it does nothing.
+  void distribute();
+  const Domain& domain() const { return domain_; }
+  // Makes every rank's copy of the whole state (particles, bond states, counters, the bonds broken since
+  // the last call) the state of the serial run, before anything reads it (metrics, outputs, checkpoints).
+  // A collective of a distributed run; nothing on one rank.
+  void synchronize();
+  // Seconds spent in the halo exchange and in synchronize() (a distributed run).
+  double exchange_seconds() const { return exchange_seconds_; }
+  double sync_seconds() const { return sync_seconds_; }
+  std::size_t bytes_sent() const { return bytes_sent_; }
+
   // Energies and extremes at the current displacement (refreshes the local strains); the unbalanced
   // ratio is the one measured by the last step(measure = true).
   Metrics metrics();
@@ -79,7 +95,11 @@ class Solver {
 
   // The solver's scalar state, for checkpoints (set_conditions() resets the stage time, so restore after it).
   SolverClock clock() const { return clock_; }
-  void restore(const SolverClock& c) { clock_ = c; }
+  void restore(const SolverClock& c) {
+    clock_ = c;
+    synced_clock_ = c;
+    own_broken_continuum_ = own_broken_joint_ = 0;
+  }
 
   double time() const { return clock_.time; }
   double stage_time() const { return clock_.stage_time; }
@@ -105,6 +125,15 @@ class Solver {
   std::vector<JointEvent> joint_events_;
   std::vector<BrokenBond> last_broken_;
   std::vector<double> magnitude_;
+  // A distributed run (domain_.distributed()): the bonds of this step's force window broken here, the
+  // breaks of this rank's own bonds since the last synchronize(), and the counters of its own bonds.
+  Domain domain_;
+  std::vector<BrokenBond> own_events_;
+  std::uint64_t own_broken_continuum_ = 0, own_broken_joint_ = 0;
+  SolverClock synced_clock_;
+  double exchange_seconds_ = 0, sync_seconds_ = 0;
+  std::size_t bytes_sent_ = 0;
+  void exchange_boundary();
   // Contacts: detection when needed, then their forces.
   void add_contacts(std::vector<double>* magnitude);
   std::size_t releases_at_build_ = 0;

@@ -1,0 +1,117 @@
+// One model stepped on several ranks (issue 17, items 1-4; solver/domain.hpp): `mpirun -np P dlsm run` and
+// `dlsm bench` give bitwise the serial run's state, histories and broken bonds on 1 to 4 ranks, with 1 or 2
+// threads per rank, and a checkpoint written on 3 ranks resumes on 2. Each test starts mpirun (as root in
+// CI, oversubscribed on two cores) and compares with the same command on one process.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "support/cli_support.hpp"
+
+namespace dlsm {
+namespace {
+
+using namespace dlsm::testing;
+
+CliResult mpirun(int ranks, const std::string& args, const std::filesystem::path& log) {
+  return run_command(std::string(DLSM_MPIEXEC) + " --allow-run-as-root --oversubscribe -np " +
+                         std::to_string(ranks) + " " + DLSM_BINARY + " " + args,
+                     log);
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = text.find(what); p != std::string::npos; p = text.find(what, p + 1)) ++n;
+  return n;
+}
+
+// Paper 3.5 at d = 10 mm (3 700 particles in 16 slabs, 8 pairs for the ranks to share), its first 3000
+// steps: the joint bonds lose their cohesion and 4 000 continuum bonds break in them.
+const std::string kSlope =
+    example("jointed_slope/jointed_slope.toml") +
+    " --set lattice.particle_size=0.01 --set output.history_every=50 --stop-after 3000";
+
+TEST(MpiRun, JointedSlopeWithFractureIsBitwiseTheSerialRunOnOneToFourRanks) {
+  const auto serial = temp_dir("mpirun_serial");
+  const auto a =
+      run_dlsm("run " + kSlope + " --threads 1 -q --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto broken = read_csv(serial / "broken_bonds.csv");
+  ASSERT_GT(broken.rows(), 1000u);  // fracture: the comparison covers breaking bonds on every side
+  for (const auto& [ranks, threads] : {std::pair{1, 1}, {2, 1}, {3, 1}, {4, 1}, {2, 2}}) {
+    const auto dir = temp_dir("mpirun_" + std::to_string(ranks) + "x" + std::to_string(threads));
+    const auto b = mpirun(
+        ranks, "run " + kSlope + " --threads " + std::to_string(threads) + " -q --out '" + dir.string() + "'",
+        dir / "log");
+    ASSERT_EQ(b.exit_code, 0) << b.output;
+    SCOPED_TRACE(std::to_string(ranks) + " ranks x " + std::to_string(threads) + " threads");
+    expect_same_run(serial, dir);
+    // Printed once, by rank 0.
+    EXPECT_EQ(count(b.output, "checkpoint written"), 1u) << b.output;
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::remove_all(serial);
+}
+
+TEST(MpiRun, CheckpointWrittenOnThreeRanksResumesOnTwoAsTheUninterruptedSerialRun) {
+  const auto serial = temp_dir("mpirun_ckpt_serial"), dir = temp_dir("mpirun_ckpt");
+  const auto a =
+      run_dlsm("run " + kSlope + " --threads 1 -q --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  std::string first = kSlope;
+  first.replace(first.find("--stop-after 3000"), 17, "--stop-after 1400");
+  const auto b = mpirun(3, "run " + first + " --threads 1 -q --out '" + dir.string() + "'", dir / "log1");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  ASSERT_TRUE(std::filesystem::exists(dir / "checkpoint.h5"));
+  const auto c =
+      mpirun(2, "run --resume '" + (dir / "checkpoint.h5").string() + "' --stop-after 3000 --threads 1 -q",
+             dir / "log2");
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  expect_same_run(serial, dir);
+  std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(dir);
+}
+
+// The whole step under mpirun, measured by the bench: the same kinetic energy and state digest on every
+// rank count, intact and cut by a joint set.
+TEST(MpiRun, BenchBlockIsBitwiseTheSerialOneOnAnyRankCount) {
+  for (const std::string extra : {"", " --joints 0.3"}) {
+    const auto dir = temp_dir("mpirun_bench");
+    const std::string args = "bench --n 24 --steps 30 --threads 1" + extra + " --json ";
+    const auto a = run_dlsm(args + "'" + (dir / "serial.json").string() + "'", dir / "log");
+    ASSERT_EQ(a.exit_code, 0) << a.output;
+    const auto ja = nlohmann::json::parse(read_file(dir / "serial.json"))[0];
+    for (int ranks : {2, 3}) {
+      const auto out = dir / ("ranks" + std::to_string(ranks) + ".json");
+      const auto b = mpirun(ranks, args + "'" + out.string() + "'", dir / "log");
+      ASSERT_EQ(b.exit_code, 0) << b.output;
+      const auto jb = nlohmann::json::parse(read_file(out))[0];
+      EXPECT_EQ(jb["ranks"].get<int>(), ranks);
+      EXPECT_EQ(ja["state_digest"], jb["state_digest"]) << extra << " on " << ranks << " ranks";
+      EXPECT_EQ(ja["kinetic_energy"].dump(), jb["kinetic_energy"].dump());
+      EXPECT_GT(jb["bytes_sent_per_rank_step"].get<double>(), 0.0);
+      EXPECT_EQ(count(b.output, "state digest"), 1u) << b.output;  // one report, by rank 0
+    }
+    std::filesystem::remove_all(dir);
+  }
+}
+
+TEST(MpiRun, WhatRunsOnOneRankOnlyIsRefusedOnceWithTheSameCodeOnEveryRank) {
+  const auto dir = temp_dir("mpirun_refused");
+  // Large kinematics and contacts: refused before the first step, on every rank (exit code 2).
+  const auto large =
+      mpirun(2, "run " + example("block_drop/block_drop.toml") + " -q --out '" + (dir / "a").string() + "'",
+             dir / "log1");
+  EXPECT_EQ(large.exit_code, 2) << large.output;
+  EXPECT_EQ(count(large.output, "on 2 MPI ranks"), 1u) << large.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "a" / "summary.json"));
+  // A one-process tool.
+  const auto check = mpirun(2, "check " + example("uniaxial/uniaxial.toml"), dir / "log2");
+  EXPECT_EQ(check.exit_code, 2) << check.output;
+  EXPECT_EQ(count(check.output, "only run, bench and sweep use several ranks"), 1u) << check.output;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dlsm
