@@ -61,9 +61,10 @@ void print_result(const SweepResult& r, const SweepOptions& sw) {
   if (r.critical)
     std::printf(
         "critical value (smallest stable): %g (largest unstable %g, tolerance %g) after %d bisection runs "
-        "in %d rounds on %d rank%s\n",
+        "in %d rounds on %d rank%s%s\n",
         *r.critical, *r.largest_unstable, sw.tolerance, r.bisection_runs, r.bisection_rounds, r.ranks,
-        r.ranks == 1 ? "" : "s");
+        r.ranks == 1 ? "" : "s",
+        r.ranks_per_value > 1 ? fmt::format(" ({} per value)", r.ranks_per_value).c_str() : "");
   std::printf("consolidation %.1f s, total %.1f s for %zu runs; table in %s\n", r.base_wall_seconds,
               r.total_wall_seconds, r.rows.size(), (sw.out_dir / "sweep.csv").c_str());
 }
@@ -122,6 +123,11 @@ Command add_sweep(CLI::App& parent, CommonOptions& common) {
       ->check(non_empty());
   sweep->add_option("--set,-s", a->overrides, "override a case value for every run")->take_all();
   sweep->add_option("--threads,-j", common.threads, "OpenMP threads")->check(non_negative_integer());
+  sweep
+      ->add_option(
+          "--ranks-per-value", a->sw.ranks_per_value,
+          "under mpirun: MPI ranks that step one value's model together (default 1: a value per rank)")
+      ->check(positive_integer());
   sweep->add_flag("--no-plot", a->no_plot, "do not call scripts/plot_sweep.py");
   return {sweep, [a] { return run(*a); }};
 }

@@ -135,6 +135,47 @@ TEST(MpiSweep, RealisationsOfAOneStageCaseOnTwoRanksAreTheSerialOnes) {
   std::filesystem::remove_all(shared);
 }
 
+// Four ranks in two groups of two: each value's model is stepped by its group (solver/domain.hpp), two
+// values at a time; the rows and histories are the serial ones, and a bisection cuts into 3 parts per round.
+TEST(MpiSweep, GroupsOfRanksRunOneValueEachAsTheSerialRuns) {
+  const auto serial = temp_dir("mpi_group1"), grouped = temp_dir("mpi_group4");
+  const std::string values = " --values 26,30,34";
+  const auto a =
+      run_dlsm("sweep " + kCase + kSweep + values + " --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b =
+      mpirun(4, "sweep " + kCase + kSweep + values + " --ranks-per-value 2 --out '" + grouped.string() + "'",
+             grouped / "log");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  EXPECT_EQ(rows_without_times(serial), rows_without_times(grouped));
+  const auto j = nlohmann::json::parse(read_file(grouped / "sweep.json"));
+  EXPECT_EQ(j["ranks"].get<int>(), 4);
+  EXPECT_EQ(j["ranks_per_value"].get<int>(), 2);
+  for (const auto& row : j["rows"]) {
+    const std::string dir = row["dir"].get<std::string>();
+    EXPECT_EQ(read_file(serial / dir / "history.csv"), read_file(grouped / dir / "history.csv")) << dir;
+  }
+  const auto bisect =
+      mpirun(4,
+             "sweep " + kCase + kSweep + " --bisect 20:40 --tolerance 0.1 --ranks-per-value 2 --out '" +
+                 (grouped / "bisect").string() + "'",
+             grouped / "log2");
+  ASSERT_EQ(bisect.exit_code, 0) << bisect.output;
+  // Two groups: 3 parts per round, ceil(log3(200)) = 5 rounds.
+  EXPECT_EQ(
+      nlohmann::json::parse(read_file(grouped / "bisect" / "sweep.json"))["bisection_rounds"].get<int>(), 5);
+  // A group size that does not divide the ranks is refused, once.
+  const auto bad = mpirun(
+      3,
+      "sweep " + kCase + kSweep + values + " --ranks-per-value 2 --out '" + (grouped / "bad").string() + "'",
+      grouped / "log3");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_EQ(count(bad.output, "--ranks-per-value 2: expected a positive divisor of the 3 MPI ranks"), 1u)
+      << bad.output;
+  std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(grouped);
+}
+
 TEST(MpiSweep, ErrorsAreReportedOnceAndEveryRankExitsWithTheSameCode) {
   const auto dir = temp_dir("mpi_errors");
   // Bad input, found by every rank: printed once, exit code 2 (kInputError).

@@ -26,6 +26,16 @@ bool running() {
   MPI_Finalized(&finished);
   return started != 0 && finished == 0;
 }
+
+// The communicators of the groups made so far; index 0 is every rank.
+std::vector<MPI_Comm>& groups() {
+  static std::vector<MPI_Comm> g{MPI_COMM_WORLD};
+  return g;
+}
+
+MPI_Comm comm(Group g) {
+  return groups().at(static_cast<std::size_t>(g.id));
+}
 #endif
 }  // namespace
 
@@ -50,44 +60,61 @@ void start([[maybe_unused]] int& argc, [[maybe_unused]] char**& argv) {
 
 void finish() {
 #ifdef DLSM_MPI
-  if (running()) MPI_Finalize();
+  if (running()) {
+    for (std::size_t k = 1; k < groups().size(); ++k) MPI_Comm_free(&groups()[k]);
+    groups().resize(1);
+    MPI_Finalize();
+  }
 #endif
 }
 
-int rank() {
+Group split([[maybe_unused]] int group_size) {
+#ifdef DLSM_MPI
+  if (running() && size() > 1 && group_size >= 1) {
+    DLSM_CHECK(size() % group_size == 0, "split: the rank count is not a multiple of the group size");
+    MPI_Comm c;
+    MPI_Comm_split(MPI_COMM_WORLD, rank() / group_size, rank(), &c);
+    groups().push_back(c);
+    return Group{static_cast<int>(groups().size()) - 1};
+  }
+#endif
+  return Group{};
+}
+
+int rank([[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
   if (running()) {
     int r = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    MPI_Comm_rank(comm(g), &r);
     return r;
   }
 #endif
   return 0;
 }
 
-int size() {
+int size([[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
   if (running()) {
     int n = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &n);
+    MPI_Comm_size(comm(g), &n);
     return n;
   }
 #endif
   return 1;
 }
 
-std::vector<std::string> all_gather(const std::string& mine) {
+std::vector<std::string> all_gather(const std::string& mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  const int n = size();
+  const int n = size(g);
   if (n > 1) {
     // The lengths first, then the texts (an int count per rank: a text is a few kB of JSON).
     const int length = static_cast<int>(mine.size());
     std::vector<int> lengths(static_cast<std::size_t>(n)), offsets(static_cast<std::size_t>(n), 0);
-    MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD);
+    MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, comm(g));
     for (std::size_t r = 1; r < lengths.size(); ++r) offsets[r] = offsets[r - 1] + lengths[r - 1];
     std::string all(static_cast<std::size_t>(offsets.back() + lengths.back()), '\0');
     MPI_Allgatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
-                   MPI_COMM_WORLD);
+                   comm(g));
     std::vector<std::string> out;
     for (std::size_t r = 0; r < lengths.size(); ++r)
       out.push_back(all.substr(static_cast<std::size_t>(offsets[r]), static_cast<std::size_t>(lengths[r])));
@@ -99,9 +126,9 @@ std::vector<std::string> all_gather(const std::string& mine) {
 
 void all_gather_blocks([[maybe_unused]] void* data, [[maybe_unused]] std::size_t unit,
                        [[maybe_unused]] const std::vector<std::size_t>& first,
-                       [[maybe_unused]] const std::vector<std::size_t>& count) {
+                       [[maybe_unused]] const std::vector<std::size_t>& count, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  const int n = size();
+  const int n = size(g);
   if (n <= 1) return;
   DLSM_CHECK(first.size() == static_cast<std::size_t>(n) && count.size() == first.size(),
              "all_gather_blocks: one block per rank");
@@ -116,39 +143,38 @@ void all_gather_blocks([[maybe_unused]] void* data, [[maybe_unused]] std::size_t
   MPI_Datatype element;
   MPI_Type_contiguous(static_cast<int>(unit), MPI_BYTE, &element);
   MPI_Type_commit(&element);
-  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts.data(), displs.data(), element,
-                 MPI_COMM_WORLD);
+  MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, data, counts.data(), displs.data(), element, comm(g));
   MPI_Type_free(&element);
 #endif
 }
 
-std::uint64_t sum(std::uint64_t mine) {
+std::uint64_t sum(std::uint64_t mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size() > 1) {
+  if (size(g) > 1) {
     std::uint64_t total = 0;
-    MPI_Allreduce(&mine, &total, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+    MPI_Allreduce(&mine, &total, 1, MPI_UINT64_T, MPI_SUM, comm(g));
     return total;
   }
 #endif
   return mine;
 }
 
-double max(double mine) {
+double max(double mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size() > 1) {
+  if (size(g) > 1) {
     double out = 0;
-    MPI_Allreduce(&mine, &out, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+    MPI_Allreduce(&mine, &out, 1, MPI_DOUBLE, MPI_MAX, comm(g));
     return out;
   }
 #endif
   return mine;
 }
 
-bool any(bool mine) {
+bool any(bool mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size() > 1) {
+  if (size(g) > 1) {
     int in = mine ? 1 : 0, out = 0;
-    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm(g));
     return out != 0;
   }
 #endif
@@ -156,25 +182,26 @@ bool any(bool mine) {
 }
 
 std::vector<std::vector<char>> exchange([[maybe_unused]] const std::vector<Outgoing>& sends,
-                                        const std::vector<int>& from) {
+                                        const std::vector<int>& from, [[maybe_unused]] Group g) {
   std::vector<std::vector<char>> got(from.size());
 #ifdef DLSM_MPI
-  if (size() > 1) {
+  if (size(g) > 1) {
+    MPI_Comm c = comm(g);
     constexpr int kTag = 17;
     std::vector<MPI_Request> req(sends.size());
     for (std::size_t k = 0; k < sends.size(); ++k) {
       DLSM_CHECK(sends[k].data.size() <= static_cast<std::size_t>(INT32_MAX),
                  "exchange: a message above 2 GB");
       MPI_Isend(sends[k].data.data(), static_cast<int>(sends[k].data.size()), MPI_CHAR, sends[k].peer, kTag,
-                MPI_COMM_WORLD, &req[k]);
+                c, &req[k]);
     }
     for (std::size_t k = 0; k < from.size(); ++k) {
       MPI_Status st;
-      MPI_Probe(from[k], kTag, MPI_COMM_WORLD, &st);
+      MPI_Probe(from[k], kTag, c, &st);
       int count = 0;
       MPI_Get_count(&st, MPI_CHAR, &count);
       got[k].resize(static_cast<std::size_t>(count));
-      MPI_Recv(got[k].data(), count, MPI_CHAR, from[k], kTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Recv(got[k].data(), count, MPI_CHAR, from[k], kTag, c, MPI_STATUS_IGNORE);
     }
     MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
   }

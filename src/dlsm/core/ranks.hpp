@@ -20,21 +20,31 @@ bool built_with_mpi();
 void start(int& argc, char**& argv);
 void finish();
 
-int rank();  // 0 ... size() - 1
-int size();
+// A set of ranks that runs one thing together: all of them (the default), or this rank's part of a
+// split() (a sweep running each value on its own group of ranks). The functions below that take one work
+// within it: ranks are numbered in the group, collectives are the group's.
+struct Group {
+  int id = 0;  // 0: every rank
+};
+// Splits the ranks into consecutive groups of group_size (a collective of every rank; size() must be a
+// multiple of it) and returns this rank's.
+Group split(int group_size);
+
+int rank(Group g = {});  // 0 ... size(g) - 1
+int size(Group g = {});
 
 // Every rank's text, in rank order, on every rank (a collective: every rank must call it).
-std::vector<std::string> all_gather(const std::string& mine);
+std::vector<std::string> all_gather(const std::string& mine, Group g = {});
 
 // Every rank's block of the array `data` (elements of `unit` bytes) to every rank, in place: rank r's block
 // is the elements [first[r], first[r] + count[r]) (a collective).
 void all_gather_blocks(void* data, std::size_t unit, const std::vector<std::size_t>& first,
-                       const std::vector<std::size_t>& count);
+                       const std::vector<std::size_t>& count, Group g = {});
 
 // Sum, maximum and logical or over the ranks (collectives; any() also serves as a barrier).
-std::uint64_t sum(std::uint64_t mine);
-double max(double mine);
-bool any(bool mine);
+std::uint64_t sum(std::uint64_t mine, Group g = {});
+double max(double mine, Group g = {});
+bool any(bool mine, Group g = {});
 
 // One round of point-to-point messages: sends[k].data to rank sends[k].peer, and one message (of any size)
 // from each rank in `from`, returned in the order of `from`. Every rank that sends to another must be in its
@@ -43,7 +53,8 @@ struct Outgoing {
   int peer;
   std::vector<char> data;
 };
-std::vector<std::vector<char>> exchange(const std::vector<Outgoing>& sends, const std::vector<int>& from);
+std::vector<std::vector<char>> exchange(const std::vector<Outgoing>& sends, const std::vector<int>& from,
+                                        Group g = {});
 
 // Ends every rank of the run with this exit code: for an error that only this rank has seen, which the
 // others would otherwise wait for in their next collective.

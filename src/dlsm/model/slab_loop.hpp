@@ -92,6 +92,7 @@ void for_slabs_even_first(std::size_t lo, std::size_t hi, Fn&& fn) {
 template <class PassA, class PassB, class PassC>
 void for_slabs_fused(std::size_t lo, std::size_t hi, PassA&& pass_a, PassB&& pass_b, PassC&& pass_c,
                      bool run_c) {
+  if (hi <= lo) return;  // a rank without slabs
   assert(lo % 2 == 0);
   const auto nthreads = static_cast<std::size_t>(omp_get_num_threads());
   const auto me = static_cast<std::size_t>(omp_get_thread_num());

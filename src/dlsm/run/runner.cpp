@@ -181,7 +181,7 @@ class Run::Impl {
 
   const CaseSpec c_;
   const RunOptions opt_;
-  const bool writer_ = !opt_.distributed || ranks::rank() == 0;  // writes the outputs
+  const bool writer_ = !opt_.distributed || ranks::rank(opt_.group) == 0;  // writes the outputs
   std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
   std::optional<io::CheckpointHeader> resume_;
   std::optional<OutputDir> dir_;  // created, locked and owned before anything is written into it
@@ -225,7 +225,7 @@ Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
       model_(build_case_model(c_)),
       ts_(choose_time_step(model_, c_)),
       solver_(model_, ts_.dt, c_.kinematics) {
-  if (opt_.distributed) solver_.distribute();
+  if (opt_.distributed) solver_.distribute(opt_.group);
   // Every selection is resolved before anything is written, so bad input stops the run cleanly.
   validate_selections(model_, c_);
   std::vector<Monitor> monitors = resolve_monitors(model_, c_);
@@ -283,12 +283,12 @@ void Run::Impl::checkpoint(int stage_index, long long stage_step) {
   h.clock = {stage_index, stage_step, solver_.clock()};
   h.particle_frames = out_->particle_frames();
   h.bond_frames = out_->bond_frames();
-  if (!writer_) {
-    result_.checkpoint = checkpoint_file_;
-    return;
+  if (writer_) {
+    h.run_id = dir_->run_id();
+    io::write_checkpoint(checkpoint_file_, h, model_);
   }
-  h.run_id = dir_->run_id();
-  io::write_checkpoint(checkpoint_file_, h, model_);
+  // The group's other ranks may read it as soon as this returns (a sweep resumes from it).
+  if (opt_.distributed) (void)ranks::any(false, opt_.group);
   result_.checkpoint = checkpoint_file_;
 }
 
@@ -502,7 +502,7 @@ bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, S
     progress(si, k, plan.planned, ratio, false);
   }
   bool interrupted = opt_.stop && opt_.stop->load();
-  if (opt_.distributed) interrupted = synced && ranks::any(interrupted);
+  if (opt_.distributed) interrupted = synced && ranks::any(interrupted, opt_.group);
   const bool stop_here = opt_.stop_after_steps > 0 && solver_.steps() >= opt_.stop_after_steps;
   if (interrupted || stop_here) {
     checkpoint(static_cast<int>(si), k);

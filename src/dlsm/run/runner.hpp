@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/io/case.hpp"
 #include "dlsm/io/checkpoint.hpp"
 #include "dlsm/run/monitors.hpp"
@@ -45,9 +46,11 @@ struct RunOptions {
   // New outputs into a directory that holds another run's results: replace them (--force) instead of
   // refusing.
   bool replace_outputs = false;
-  // Step the model on every MPI rank (solver/domain.hpp; `mpirun -np P dlsm run`): every rank must make
-  // the Run with the same case and options; rank 0 writes the outputs, the others none.
+  // Step the model on the ranks of `group` (solver/domain.hpp; `mpirun -np P dlsm run`: all of them; a
+  // sweep: its group for the value): every rank of it must make the Run with the same case and options;
+  // the group's rank 0 writes the outputs, the others none.
   bool distributed = false;
+  ranks::Group group;
 };
 
 enum class RunStatus {

@@ -77,9 +77,20 @@ struct Base {
   io::CheckpointHeader header;
 };
 
+// The ranks one value's run uses: this rank's group of a sweep with ranks_per_value > 1, else this rank.
+struct ValueRanks {
+  ranks::Group group;
+  int groups = 1;  // how many values run at once
+  int index = 0;   // this rank's group
+  bool distributed = false;
+  bool leader() const { return !distributed || ranks::rank(group) == 0; }
+};
+
 Base run_base(const io::CaseSpec& spec, int stage, const fs::path& dir, const std::string& monitor,
-              double& wall_seconds) {
+              double& wall_seconds, const ValueRanks& vr) {
   RunOptions base;
+  base.distributed = vr.distributed;
+  base.group = vr.group;
   base.out_dir = dir;
   base.stop_before_stage = stage;
   base.replace_outputs = true;  // the sweep's own directories: a new sweep replaces them
@@ -97,15 +108,15 @@ Base run_base(const io::CaseSpec& spec, int stage, const fs::path& dir, const st
 class Sweep {
  public:
   Sweep(const fs::path& case_file, const std::vector<std::string>& overrides, const io::CaseSpec& spec,
-        int stage, const SweepOptions& o, SweepResult& res)
-      : o_(o), res_(res), case_file_(case_file), overrides_(overrides), stage_(stage) {
+        int stage, const SweepOptions& o, SweepResult& res, const ValueRanks& vr)
+      : o_(o), res_(res), case_file_(case_file), overrides_(overrides), stage_(stage), vr_(vr) {
     if (is_seed(o.parameter)) return;
-    // Rank 0 consolidates; every rank then resumes its values from that checkpoint (on a cluster the
-    // output directory must be on a file system every rank sees).
+    // Rank 0's group consolidates; every rank then resumes its values from that checkpoint (on a cluster
+    // the output directory must be on a file system every rank sees).
     std::string shared;
     ranks::collective([&] {
-      if (ranks::rank() != 0) return;
-      base_ = run_base(spec, stage, o.out_dir / "base", o.monitor, res.base_wall_seconds);
+      if (vr_.index != 0) return;
+      base_ = run_base(spec, stage, o.out_dir / "base", o.monitor, res.base_wall_seconds, vr_);
       shared = nlohmann::json{{"u", {base_->u_start.x(), base_->u_start.y(), base_->u_start.z()}},
                               {"checkpoint", base_->checkpoint.string()},
                               {"seconds", res.base_wall_seconds}}
@@ -113,7 +124,7 @@ class Sweep {
     });
     const auto all = ranks::all_gather(shared);
     ranks::collective([&] {
-      if (ranks::rank() == 0) return;
+      if (vr_.index == 0) return;
       const auto j = nlohmann::json::parse(all.front());
       Base b;
       b.u_start = Vec3(j["u"][0].get<double>(), j["u"][1].get<double>(), j["u"][2].get<double>());
@@ -125,11 +136,12 @@ class Sweep {
   }
 
   // The runs of several values (each run once, resumed from the checkpoint; a value asked again keeps its
-  // row): on one rank in turn, each reported as it finishes; on P ranks value k on rank k mod P, then every
-  // rank has every row, in the order of vs, reported after the round.
+  // row): on one rank in turn, each reported as it finishes; on Q groups of ranks (Q = P with one rank per
+  // value) value k on group k mod Q, then every rank has every row, in the order of vs, reported after the
+  // round.
   void run_all(const std::vector<double>& vs) {
-    const int n = ranks::size(), me = ranks::rank();
-    if (n == 1) {
+    const int n = vr_.groups, me = vr_.index;
+    if (ranks::size() == 1) {
       for (double v : vs) {
         if (find(v)) continue;
         res_.rows.push_back(compute(v));
@@ -143,15 +155,19 @@ class Sweep {
     nlohmann::json mine = nlohmann::json::array();
     ranks::collective([&] {
       for (std::size_t k = 0; k < todo.size(); ++k)
-        if (static_cast<int>(k % static_cast<std::size_t>(n)) == me)
-          mine.push_back(to_json(compute(todo[k])));
+        if (static_cast<int>(k % static_cast<std::size_t>(n)) == me) {
+          const SweepRow row = compute(todo[k]);
+          if (vr_.leader()) mine.push_back(to_json(row));  // one row per value: its group's first rank's
+        }
     });
     std::vector<SweepRow> gathered;
     for (const auto& text : ranks::all_gather(mine.dump()))
       for (const auto& j : nlohmann::json::parse(text)) gathered.push_back(from_json(j));
     for (double v : todo) {
-      res_.rows.push_back(
-          *std::find_if(gathered.begin(), gathered.end(), [&](const SweepRow& r) { return r.value == v; }));
+      const auto it =
+          std::find_if(gathered.begin(), gathered.end(), [&](const SweepRow& r) { return r.value == v; });
+      DLSM_CHECK(it != gathered.end(), "sweep: no rank returned the row of a value");
+      res_.rows.push_back(*it);
       report(res_.rows.back());
     }
   }
@@ -167,13 +183,15 @@ class Sweep {
     } else {  // a new model for this value
       std::vector<std::string> with = overrides_;
       with.push_back(assignment);
-      base =
-          run_base(io::load_case(case_file_, with), stage_,
-                   o_.out_dir / ("base_" + value_dir(o_.parameter, v)), o_.monitor, res_.base_wall_seconds);
+      base = run_base(io::load_case(case_file_, with), stage_,
+                      o_.out_dir / ("base_" + value_dir(o_.parameter, v)), o_.monitor, res_.base_wall_seconds,
+                      vr_);
       ov.clear();  // the checkpoint holds the value
     }
     const io::CaseSpec c = resume_case(base.header, ov, base.checkpoint.string());
     RunOptions ro;
+    ro.distributed = vr_.distributed;
+    ro.group = vr_.group;
     ro.out_dir = o_.out_dir / value_dir(o_.parameter, v);
     ro.resume = base.checkpoint;
     ro.fresh_outputs = true;
@@ -211,7 +229,7 @@ class Sweep {
     // P-section on P ranks: P values split the bracket into P + 1 parts each round, and the part where the
     // runs turn from unstable to stable is the next bracket (log_(P+1) rounds instead of log_2; one rank
     // bisects at the midpoint, as before).
-    const int p = ranks::size();
+    const int p = vr_.groups;
     while (hi - lo > o_.tolerance * (1 + 1e-9)) {
       std::vector<double> xs;
       if (p == 1)
@@ -277,6 +295,7 @@ class Sweep {
   fs::path case_file_;
   std::vector<std::string> overrides_;
   int stage_ = 0;
+  ValueRanks vr_;
   std::optional<Base> base_;  // the one consolidation of a stage-key sweep
 };
 
@@ -313,6 +332,7 @@ void write_tables(const fs::path& case_file, const SweepOptions& o, const SweepR
       {"bisection_runs", res.bisection_runs},
       {"bisection_rounds", res.bisection_rounds},
       {"ranks", res.ranks},
+      {"ranks_per_value", res.ranks_per_value},
       {"base_wall_seconds", res.base_wall_seconds},
       {"total_wall_seconds", res.total_wall_seconds}};
   nlohmann::json stats = nlohmann::json::object();
@@ -391,11 +411,23 @@ SweepResult run_sweep(const fs::path& case_file, const std::vector<std::string>&
   ranks::collective([&] {
     spec = io::load_case(case_file, overrides);
     stage = check_options(spec, o);
+    if (o.ranks_per_value < 1 || ranks::size() % o.ranks_per_value != 0)
+      throw InputError(fmt::format(
+          "sweep: --ranks-per-value {}: expected a positive divisor of the {} MPI rank{} (mpirun -np)",
+          o.ranks_per_value, ranks::size(), ranks::size() == 1 ? "" : "s"));
     if (ranks::rank() == 0) fs::create_directories(o.out_dir);
   });
   SweepResult res;
   res.ranks = ranks::size();
-  Sweep sweep(case_file, overrides, spec, stage, o, res);
+  res.ranks_per_value = o.ranks_per_value;
+  ValueRanks vr;
+  if (o.ranks_per_value > 1) {
+    vr.group = ranks::split(o.ranks_per_value);
+    vr.distributed = true;
+  }
+  vr.groups = ranks::size() / o.ranks_per_value;
+  vr.index = ranks::rank() / o.ranks_per_value;
+  Sweep sweep(case_file, overrides, spec, stage, o, res, vr);
   sweep.run_all(o.values);
   if (o.bracket) ranks::collective([&] { sweep.bisect(o.bracket->first, o.bracket->second); });
   res.total_wall_seconds = seconds_since(t0);

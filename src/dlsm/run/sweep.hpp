@@ -29,6 +29,9 @@ struct SweepOptions {
   int stage = -1;        // the sweep stage (0-based); -1: the last stage
   std::filesystem::path out_dir = "results/sweep";
   std::function<void(const std::string&)> report;  // one line per finished run
+  // Under mpirun: the ranks each value runs on (solver/domain.hpp); the P ranks form P / ranks_per_value
+  // groups, each running one value at a time.
+  int ranks_per_value = 1;
 };
 
 struct SweepRow {
@@ -66,6 +69,7 @@ struct SweepResult {
   int bisection_runs = 0;
   int bisection_rounds = 0;  // rounds of values run at once after the bracket's ends (one per run on 1 rank)
   int ranks = 1;             // MPI ranks the values were shared between (mpirun -np P)
+  int ranks_per_value = 1;   // of them, the ranks that stepped one value's model together
   double base_wall_seconds = 0;  // the consolidation run
   double total_wall_seconds = 0;
 };

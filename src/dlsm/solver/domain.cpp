@@ -96,7 +96,7 @@ Domain decompose(const Model& m, int rank, int size) {
       s.window.force = {s.slab_first > 0 ? s.slab_first - 1 : 0, s.slab_last};
       s.window.strain = {s.slab_first >= 2 ? s.slab_first - 2 : 0, std::min(nslabs, s.slab_last + 1)};
     } else {
-      s.window.force = s.window.strain = {s.slab_first, s.slab_first};
+      s.window.force = s.window.strain = {0, 0};  // nothing to visit
     }
     widen(s.read, particles_of(sl, s.window.strain, n));
     for_each_group(m.joint_groups, [&](const auto& g) {

@@ -163,8 +163,8 @@ void Solver::step(bool measure) {
           first.push_back(sh.owned.first);
           count.push_back(sh.owned.size());
         }
-        ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count);
-        ranks::all_gather_blocks(magnitude_.data(), sizeof(double), first, count);
+        ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count, group_);
+        ranks::all_gather_blocks(magnitude_.data(), sizeof(double), first, count, group_);
         sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       const double ratio_num = deterministic_sum(n, [&](std::size_t i) {
@@ -188,9 +188,10 @@ void Solver::step(bool measure) {
   ++clock_.steps;
 }
 
-void Solver::distribute() {
-  if (ranks::size() <= 1) return;
-  domain_ = decompose(model_, ranks::rank(), ranks::size());
+void Solver::distribute(ranks::Group group) {
+  if (ranks::size(group) <= 1) return;
+  group_ = group;
+  domain_ = decompose(model_, ranks::rank(group), ranks::size(group));
   synced_clock_ = clock_;
   own_broken_continuum_ = own_broken_joint_ = 0;
 }
@@ -257,7 +258,7 @@ void Solver::exchange_boundary() {
       from_range.push_back(in);
     }
   }
-  const auto got = ranks::exchange(sends, from);
+  const auto got = ranks::exchange(sends, from, group_);
   std::vector<std::size_t> window_breaks = newly_broken_;
   for (std::size_t k = 0; k < got.size(); ++k) {
     const char* at = got[k].data();
@@ -289,19 +290,20 @@ void Solver::synchronize() {
     first.push_back(sh.owned.first);
     count.push_back(sh.owned.size());
   }
-  for (auto* arr : {&p.u, &p.v, &p.f}) ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count);
+  for (auto* arr : {&p.u, &p.v, &p.f})
+    ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count, group_);
   for (int c = 0; c < 6; ++c) {
-    ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count);
-    ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count);
+    ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count, group_);
+    ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count, group_);
   }
-  if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count);
+  if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count, group_);
   // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
   std::vector<std::size_t> bfirst, bcount;
   for (const auto& sh : domain_.shares) {
     bfirst.push_back(b.slabs.begin[sh.slab_first]);
     bcount.push_back(b.slabs.begin[sh.slab_last] - b.slabs.begin[sh.slab_first]);
   }
-  ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount);
+  ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount, group_);
   for_each_group(model_.joint_groups, [&](auto& g) {
     using State = typename std::decay_t<decltype(g.state)>::value_type;
     // Flags, doubles and fixed-size Eigen vectors (arrays of doubles, no pointers): sent as bytes, like u.
@@ -313,7 +315,7 @@ void Solver::synchronize() {
       gfirst.push_back(lo);
       gcount.push_back(hi - lo);
     }
-    ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount);
+    ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount, group_);
   });
   // The breaks since the last call, in the serial order: step, then continuum before joint groups, then
   // bond.
@@ -321,7 +323,7 @@ void Solver::synchronize() {
   if (!own_events_.empty()) std::memcpy(mine.data(), own_events_.data(), mine.size());
   own_events_.clear();
   last_broken_.clear();
-  for (const auto& text : ranks::all_gather(mine)) {
+  for (const auto& text : ranks::all_gather(mine, group_)) {
     const std::size_t k = text.size() / sizeof(BrokenBond);
     const std::size_t at = last_broken_.size();
     last_broken_.resize(at + k);
@@ -332,8 +334,8 @@ void Solver::synchronize() {
     if (x.group != y.group) return x.group < y.group;
     return x.bond < y.bond;
   });
-  clock_.broken_continuum = synced_clock_.broken_continuum + ranks::sum(own_broken_continuum_);
-  clock_.broken_joint = synced_clock_.broken_joint + ranks::sum(own_broken_joint_);
+  clock_.broken_continuum = synced_clock_.broken_continuum + ranks::sum(own_broken_continuum_, group_);
+  clock_.broken_joint = synced_clock_.broken_joint + ranks::sum(own_broken_joint_, group_);
   sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/kernels/contact_forces.hpp"
 #include "dlsm/kernels/joint_forces.hpp"
 #include "dlsm/model/model.hpp"
@@ -72,11 +73,11 @@ class Solver {
   // Advances one step. With measure = true the unbalanced-force ratio is evaluated for this step.
   void step(bool measure = false);
 
-  // Steps this model on every rank of the MPI run from now on (solver/domain.hpp): each rank integrates
-  // its share and exchanges its boundary with its neighbours every step. Every rank must call it, and
-  // then call step() and synchronize() at the same points. Throws InputError for what a distributed step
-  // does not support. On one rank it does nothing.
-  void distribute();
+  // Steps this model on every rank of the group from now on (solver/domain.hpp; all ranks of the MPI run
+  // by default): each rank integrates its share and exchanges its boundary with its neighbours every step.
+  // Every rank of the group must call it, and then call step() and synchronize() at the same points.
+  // Throws InputError for what a distributed step does not support. On one rank it does nothing.
+  void distribute(ranks::Group group = {});
   const Domain& domain() const { return domain_; }
   // Makes every rank's copy of the whole state (particles, bond states, counters, the bonds broken since
   // the last call) the state of the serial run, before anything reads it (metrics, outputs, checkpoints).
@@ -128,6 +129,7 @@ class Solver {
   // A distributed run (domain_.distributed()): the bonds of this step's force window broken here, the
   // breaks of this rank's own bonds since the last synchronize(), and the counters of its own bonds.
   Domain domain_;
+  ranks::Group group_;
   std::vector<BrokenBond> own_events_;
   std::uint64_t own_broken_continuum_ = 0, own_broken_joint_ = 0;
   SolverClock synced_clock_;
