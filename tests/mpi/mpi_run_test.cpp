@@ -73,6 +73,39 @@ TEST(MpiRun, CheckpointWrittenOnThreeRanksResumesOnTwoAsTheUninterruptedSerialRu
   std::filesystem::remove_all(dir);
 }
 
+// VTK frames of a distributed run: one piece per rank and a .pvtu index, which VTK's reader opens as the
+// serial run's frame, value for value (scripts/compare_frames.py); bond frames stay whole and identical.
+TEST(MpiRun, ParticleFramesArePiecesThatVtkReadsAsTheSerialFrame) {
+  std::string args = kSlope;
+  args.replace(args.find("--stop-after 3000"), 17, "--stop-after 2000 --set output.snapshot_every=1000");
+  const auto serial = temp_dir("mpirun_vtk1"), dir = temp_dir("mpirun_vtk3");
+  const auto a = run_dlsm("run " + args + " --threads 1 -q --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b = mpirun(3, "run " + args + " --threads 1 -q --out '" + dir.string() + "'", dir / "log");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  for (int frame : {0, 1}) {
+    const std::string name = "vtk/particles_00000" + std::to_string(frame);
+    for (int r = 0; r < 3; ++r)
+      EXPECT_TRUE(std::filesystem::exists(dir / (name + "_" + std::to_string(r) + ".vtu"))) << name << r;
+    const auto cmp =
+        run_command("/usr/bin/python3 " + std::string(DLSM_SOURCE_DIR) + "/scripts/compare_frames.py '" +
+                        (serial / (name + ".vtu")).string() + "' '" + (dir / (name + ".pvtu")).string() + "'",
+                    dir / "compare.log");
+    EXPECT_EQ(cmp.exit_code, 0) << cmp.output;
+    EXPECT_NE(cmp.output.find("same: 3690 points, 7 arrays"), std::string::npos) << cmp.output;
+    const std::string bonds = "vtk/bonds_00000" + std::to_string(frame) + ".vtu";
+    EXPECT_EQ(read_file(serial / bonds), read_file(dir / bonds)) << bonds;
+  }
+  // The series lists the same times, the indices instead of the whole files.
+  std::string pvd = read_file(serial / "particles.pvd");
+  for (auto at = pvd.find(".vtu\""); at != std::string::npos; at = pvd.find(".vtu\"", at))
+    pvd.replace(at, 5, ".pvtu\"");
+  EXPECT_EQ(pvd, read_file(dir / "particles.pvd"));
+  EXPECT_EQ(summary(serial)["state_digest"], summary(dir)["state_digest"]);
+  std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(dir);
+}
+
 // The whole step under mpirun, measured by the bench: the same kinetic energy and state digest on every
 // rank count, intact and cut by a joint set.
 TEST(MpiRun, BenchBlockIsBitwiseTheSerialOneOnAnyRankCount) {

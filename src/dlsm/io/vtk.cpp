@@ -319,6 +319,40 @@ void write_points_vtu(const fs::path& file, const std::vector<Vec3>& points,
   write_vtu(file, n, n, s);
 }
 
+void write_points_pvtu(const fs::path& file, const std::vector<std::string>& pieces,
+                       const std::vector<DataArray>& point_data) {
+  std::string xml = fmt::format(
+      "<?xml version=\"1.0\"?>\n"
+      "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"{}\" header_type=\"UInt64\">\n"
+      "  <PUnstructuredGrid GhostLevel=\"0\">\n"
+      "    <PPointData>\n",
+      kByteOrder);
+  for (const auto& a : point_data) {
+    const char* type = std::visit(
+        [](const auto& v) { return vtk_type_name<typename std::decay_t<decltype(v)>::value_type>(); },
+        a.values);
+    fmt::format_to(std::back_inserter(xml),
+                   "      <PDataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\"", type,
+                   xml_escape(a.name), a.components);
+    for (std::size_t k = 0; k < a.component_names.size(); ++k)
+      fmt::format_to(std::back_inserter(xml), " ComponentName{}=\"{}\"", k, xml_escape(a.component_names[k]));
+    xml += "/>\n";
+  }
+  xml +=
+      "    </PPointData>\n"
+      "    <PPoints>\n"
+      "      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n"
+      "    </PPoints>\n";
+  for (const auto& piece : pieces)
+    fmt::format_to(std::back_inserter(xml), "    <Piece Source=\"{}\"/>\n", xml_escape(piece));
+  xml +=
+      "  </PUnstructuredGrid>\n"
+      "</VTKFile>\n";
+  AtomicFile out(file);
+  out.write(xml);
+  out.commit();
+}
+
 void write_lines_vtu(const fs::path& file, const std::vector<Vec3>& points,
                      const std::vector<std::array<std::int32_t, 2>>& lines,
                      const std::vector<DataArray>& point_data, const std::vector<DataArray>& cell_data,

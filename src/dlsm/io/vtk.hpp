@@ -62,6 +62,13 @@ DataArray tensor_array(std::string name, const std::vector<Sym3>& values,
 void write_points_vtu(const std::filesystem::path& file, const std::vector<Vec3>& points,
                       const std::vector<DataArray>& point_data = {});
 
+// The index of a partitioned particles frame (.pvtu, a PUnstructuredGrid): the pieces, each a .vtu written by
+// write_points_vtu with arrays of the same names, types and components as `point_data` (its values are not
+// written, only their description), paths relative to the .pvtu. ParaView and VTK's reader open it as one
+// grid, the pieces' points in the order listed.
+void write_points_pvtu(const std::filesystem::path& file, const std::vector<std::string>& pieces,
+                       const std::vector<DataArray>& point_data);
+
 // A value of the whole file, written as FieldData (a one-tuple Int32 array): e.g. the meaning of the codes
 // of a categorical array ("state 2 = sliding"), which ParaView lists with the file's information.
 struct FieldValue {

@@ -56,7 +56,10 @@ Outputs::Outputs(const fs::path& dir, const io::CaseSpec& c, const Model& m, std
       bonds_pvd_(dir / "bonds.pvd"),
       contacts_pvd_(dir / "contacts.pvd"),
       files_(files) {
-  if (!files_) return;
+  if (!files_) {  // the frame numbers only (a distributed run's pieces)
+    if (resume) frame_ = static_cast<int>(resume->particle_frames.size());
+    return;
+  }
   std::string header =
       "step,time,stage,kinetic_energy,strain_energy,unbalanced_ratio,broken_continuum,broken_joint,"
       "sliding_joint";
@@ -184,24 +187,67 @@ void Outputs::flush() {
     throw RuntimeError(fmt::format("cannot write histories in '{}' (disk full?)", dir_.string()));
 }
 
+void Outputs::partition(int rank, std::vector<std::pair<std::size_t, std::size_t>> owned,
+                        std::function<void()> barrier) {
+  piece_rank_ = rank;
+  pieces_ = std::move(owned);
+  barrier_ = std::move(barrier);
+  // vtk/ is the writing rank's (its constructor makes it, after taking the directory): every piece is
+  // written after a collective of the run that follows it.
+}
+
 void Outputs::snapshot(Solver& s) {
-  if (!files_) return;
-  if (!case_.output.vtk) return;
+  if (!case_.output.vtk || (!files_ && piece_rank_ < 0)) return;
   auto& m = s.model();
   const auto& p = m.particles;
   const auto stress = s.particle_stress();  // also refreshes the local strains
   std::vector<Vec3> pos(p.x0.size());
   for (std::size_t i = 0; i < pos.size(); ++i) pos[i] = p.x0[i] + p.u[i];
-  std::vector<std::int32_t> body(p.body.begin(), p.body.end());
-  const std::string name = fmt::format("particles_{:06d}.vtu", frame_++);
-  io::write_points_vtu(
-      dir_ / "vtk" / name, pos,
-      {io::vector_array("displacement", p.u), io::vector_array("velocity", p.v),
-       io::tensor_array("stress", stress), io::tensor_array("strain", total_strain(p)),
-       io::int32_array("body", body), io::uint8_array("fixed", p.fixed), io::int64_array("id", p.gid)});
-  pvd_.add(s.time(), "vtk/" + name);
-  if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame_ - 1);
-  if (m.contacts.enabled) write_contacts(s, pos, frame_ - 1);
+  const std::vector<Sym3> strain = total_strain(p);
+  const int frame = frame_++;
+  // The arrays of the particles [first, last).
+  auto part = [](const auto& v, std::size_t first, std::size_t last) {
+    using V = std::decay_t<decltype(v)>;
+    return V(v.begin() + static_cast<std::ptrdiff_t>(first), v.begin() + static_cast<std::ptrdiff_t>(last));
+  };
+  auto arrays_of = [&](std::size_t first, std::size_t last) {
+    std::vector<std::int32_t> body(p.body.begin() + static_cast<std::ptrdiff_t>(first),
+                                   p.body.begin() + static_cast<std::ptrdiff_t>(last));
+    return std::vector<io::DataArray>{io::vector_array("displacement", part(p.u, first, last)),
+                                      io::vector_array("velocity", part(p.v, first, last)),
+                                      io::tensor_array("stress", part(stress, first, last)),
+                                      io::tensor_array("strain", part(strain, first, last)),
+                                      io::int32_array("body", std::move(body)),
+                                      io::uint8_array("fixed", part(p.fixed, first, last)),
+                                      io::int64_array("id", part(p.gid, first, last))};
+  };
+  auto write_particles = [&](const fs::path& file, std::size_t first, std::size_t last) {
+    auto arrays = arrays_of(first, last);
+    io::write_points_vtu(file, part(pos, first, last), arrays);
+    return arrays;
+  };
+  const std::string base = fmt::format("particles_{:06d}", frame);
+  if (piece_rank_ < 0) {
+    write_particles(dir_ / "vtk" / (base + ".vtu"), 0, pos.size());
+    pvd_.add(s.time(), "vtk/" + base + ".vtu");
+  } else {
+    const auto [first, last] = pieces_[static_cast<std::size_t>(piece_rank_)];
+    std::vector<io::DataArray> arrays;
+    if (last > first)
+      arrays = write_particles(dir_ / "vtk" / fmt::format("{}_{}.vtu", base, piece_rank_), first, last);
+    barrier_();  // every piece is on disk before the index names it
+    if (files_) {
+      if (arrays.empty()) arrays = arrays_of(0, 0);  // the arrays' description only
+      std::vector<std::string> names;
+      for (std::size_t r = 0; r < pieces_.size(); ++r)
+        if (pieces_[r].second > pieces_[r].first) names.push_back(fmt::format("{}_{}.vtu", base, r));
+      io::write_points_pvtu(dir_ / "vtk" / (base + ".pvtu"), names, arrays);
+      pvd_.add(s.time(), "vtk/" + base + ".pvtu");
+    }
+  }
+  if (!files_) return;
+  if (case_.output.bonds != io::OutputSpec::Bonds::kNone) write_bonds(s, pos, frame);
+  if (m.contacts.enabled) write_contacts(s, pos, frame);
 }
 
 void Outputs::write_contacts(Solver& s, const std::vector<Vec3>& pos, int frame) {

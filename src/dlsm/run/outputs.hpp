@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -36,6 +37,13 @@ class Outputs {
   // Flushes the histories; throws RuntimeError if they could not be written.
   void flush();
 
+  // A distributed run (solver/domain.hpp): each rank writes its particles of every frame as one piece
+  // (vtk/particles_NNNNNN_R.vtu), and the writing rank the frame's index (vtk/particles_NNNNNN.pvtu) that
+  // ParaView opens as one grid; `owned` is every rank's particle range, `barrier` waits for all of them.
+  // Bond and contact frames stay whole, written by the writing rank.
+  void partition(int rank, std::vector<std::pair<std::size_t, std::size_t>> owned,
+                 std::function<void()> barrier);
+
   std::vector<io::SeriesEntry> particle_frames() const { return series(pvd_); }
   std::vector<io::SeriesEntry> bond_frames() const { return series(bonds_pvd_); }
   const std::vector<Monitor>& monitors() const { return monitors_; }
@@ -56,6 +64,9 @@ class Outputs {
   int frame_ = 0;
   long long last_row_step_ = -1;  // step of the last history row
   bool files_ = true;
+  int piece_rank_ = -1;  // >= 0: partitioned frames (partition())
+  std::vector<std::pair<std::size_t, std::size_t>> pieces_;
+  std::function<void()> barrier_;
 };
 
 // Opens a CSV for appending with `header`; on resume keeps the header and the rows whose first column (step)

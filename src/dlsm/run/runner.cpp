@@ -256,6 +256,12 @@ Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
   log::info("time step {:.4g} s (safety factor {}), results in {}", ts_.dt, c_.safety_factor,
             opt_.out_dir.string());
   out_.emplace(opt_.out_dir, c_, model_, std::move(monitors), outputs_resume(), writer_);
+  if (solver_.domain().distributed()) {
+    std::vector<std::pair<std::size_t, std::size_t>> owned;
+    for (const auto& sh : solver_.domain().shares) owned.emplace_back(sh.owned.first, sh.owned.last);
+    const ranks::Group group = opt_.group;
+    out_->partition(solver_.domain().rank, std::move(owned), [group] { (void)ranks::any(false, group); });
+  }
   blowup_ = 10.0 * model_.diagonal();
   checkpoint_file_ = opt_.out_dir / "checkpoint.h5";
   std::ostringstream text;
