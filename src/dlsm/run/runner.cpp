@@ -282,6 +282,7 @@ const io::CheckpointHeader* Run::Impl::outputs_resume() const {
 }
 
 void Run::Impl::checkpoint(int stage_index, long long stage_step) {
+  solver_.synchronize();  // the whole state (a no-op on one rank)
   out_->flush();
   io::CheckpointHeader h;
   h.case_text = case_text_;
@@ -407,6 +408,7 @@ RunResult Run::Impl::finish() {
     result_.contact_check_seconds = c.check_seconds;
     result_.contact_force_seconds = c.force_seconds;
   }
+  solver_.synchronize();  // the monitors and the state digest of the whole state (a no-op on one rank)
   for (const auto& mon : out_->monitors()) result_.monitors[mon.name] = monitor_values(model_.particles, mon);
   if (writer_) write_summary(opt_.out_dir, summary());
   return result_;
@@ -470,8 +472,12 @@ bool Run::Impl::step_once(std::size_t si, long long& k, const StagePlan& plan, S
     const bool checkpoint_due =
         (opt_.checkpoint_every_steps > 0 && steps % opt_.checkpoint_every_steps == 0) ||
         solver_.time() >= next_checkpoint_time_ - 1e-12 * ts_.dt;
-    if (check || snapshot_due || stop_due || checkpoint_due || k >= plan.limit) {
+    // A check needs the motion only (quick_metrics; a history row's metrics() takes the rest).
+    if (snapshot_due || stop_due || checkpoint_due || k >= plan.limit) {
       solver_.synchronize();
+      synced = true;
+    } else if (check) {
+      solver_.synchronize(Solver::Sync::kMotion);
       synced = true;
     }
   }

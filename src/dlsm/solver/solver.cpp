@@ -1,6 +1,7 @@
 #include "dlsm/solver/solver.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -182,7 +183,10 @@ void Solver::step(bool measure) {
     // The central-difference update with damping (kernels/integrate-inl.hpp), on the active kernel.
     kernels().integrate(p, integration);
   }
-  if (dist) exchange_boundary();
+  if (dist) {
+    exchange_boundary();
+    synced_motion_ = synced_whole_ = false;
+  }
   clock_.time += dt_;
   clock_.stage_time += dt_;
   ++clock_.steps;
@@ -280,8 +284,8 @@ void Solver::exchange_boundary() {
   exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void Solver::synchronize() {
-  if (!domain_.distributed()) return;
+void Solver::synchronize(Sync what) {
+  if (!domain_.distributed() || synced_whole_ || (what == Sync::kMotion && synced_motion_)) return;
   const auto t0 = std::chrono::steady_clock::now();
   auto& p = model_.particles;
   auto& b = model_.bonds;
@@ -290,52 +294,59 @@ void Solver::synchronize() {
     first.push_back(sh.owned.first);
     count.push_back(sh.owned.size());
   }
-  for (auto* arr : {&p.u, &p.v, &p.f})
-    ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count, group_);
-  for (int c = 0; c < 6; ++c) {
-    ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count, group_);
-    ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count, group_);
-  }
-  if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count, group_);
-  // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
-  std::vector<std::size_t> bfirst, bcount;
-  for (const auto& sh : domain_.shares) {
-    bfirst.push_back(b.slabs.begin[sh.slab_first]);
-    bcount.push_back(b.slabs.begin[sh.slab_last] - b.slabs.begin[sh.slab_first]);
-  }
-  ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount, group_);
-  for_each_group(model_.joint_groups, [&](auto& g) {
-    using State = typename std::decay_t<decltype(g.state)>::value_type;
-    // Flags, doubles and fixed-size Eigen vectors (arrays of doubles, no pointers): sent as bytes, like u.
-    static_assert(std::is_standard_layout_v<State> || std::is_trivially_destructible_v<State>);
-    if (g.size() == 0) return;
-    std::vector<std::size_t> gfirst, gcount;
-    for (const auto& sh : domain_.shares) {
-      const auto [lo, hi] = owned_bonds(g, sh.owned);
-      gfirst.push_back(lo);
-      gcount.push_back(hi - lo);
+  if (!synced_motion_) {
+    for (auto* arr : {&p.u, &p.v}) ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count, group_);
+    // The breaks since the last call, in the serial order: step, then continuum before joint groups, then
+    // bond (added to the step's list: step() clears it).
+    std::string mine(own_events_.size() * sizeof(BrokenBond), '\0');
+    if (!own_events_.empty()) std::memcpy(mine.data(), own_events_.data(), mine.size());
+    own_events_.clear();
+    const std::size_t before = last_broken_.size();
+    for (const auto& text : ranks::all_gather(mine, group_)) {
+      const std::size_t k = text.size() / sizeof(BrokenBond);
+      const std::size_t at = last_broken_.size();
+      last_broken_.resize(at + k);
+      if (k) std::memcpy(static_cast<void*>(last_broken_.data() + at), text.data(), k * sizeof(BrokenBond));
     }
-    ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount, group_);
-  });
-  // The breaks since the last call, in the serial order: step, then continuum before joint groups, then
-  // bond.
-  std::string mine(own_events_.size() * sizeof(BrokenBond), '\0');
-  if (!own_events_.empty()) std::memcpy(mine.data(), own_events_.data(), mine.size());
-  own_events_.clear();
-  last_broken_.clear();
-  for (const auto& text : ranks::all_gather(mine, group_)) {
-    const std::size_t k = text.size() / sizeof(BrokenBond);
-    const std::size_t at = last_broken_.size();
-    last_broken_.resize(at + k);
-    if (k) std::memcpy(static_cast<void*>(last_broken_.data() + at), text.data(), k * sizeof(BrokenBond));
+    std::sort(last_broken_.begin() + static_cast<std::ptrdiff_t>(before), last_broken_.end(),
+              [](const BrokenBond& x, const BrokenBond& y) {
+                if (x.step != y.step) return x.step < y.step;
+                if (x.group != y.group) return x.group < y.group;
+                return x.bond < y.bond;
+              });
+    clock_.broken_continuum = synced_clock_.broken_continuum + ranks::sum(own_broken_continuum_, group_);
+    clock_.broken_joint = synced_clock_.broken_joint + ranks::sum(own_broken_joint_, group_);
+    synced_motion_ = true;
   }
-  std::sort(last_broken_.begin(), last_broken_.end(), [](const BrokenBond& x, const BrokenBond& y) {
-    if (x.step != y.step) return x.step < y.step;
-    if (x.group != y.group) return x.group < y.group;
-    return x.bond < y.bond;
-  });
-  clock_.broken_continuum = synced_clock_.broken_continuum + ranks::sum(own_broken_continuum_, group_);
-  clock_.broken_joint = synced_clock_.broken_joint + ranks::sum(own_broken_joint_, group_);
+  if (what == Sync::kWhole) {
+    ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count, group_);
+    for (int c = 0; c < 6; ++c) {
+      ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count, group_);
+      ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count, group_);
+    }
+    if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count, group_);
+    // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
+    std::vector<std::size_t> bfirst, bcount;
+    for (const auto& sh : domain_.shares) {
+      bfirst.push_back(b.slabs.begin[sh.slab_first]);
+      bcount.push_back(b.slabs.begin[sh.slab_last] - b.slabs.begin[sh.slab_first]);
+    }
+    ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount, group_);
+    for_each_group(model_.joint_groups, [&](auto& g) {
+      using State = typename std::decay_t<decltype(g.state)>::value_type;
+      // Flags, doubles and fixed-size Eigen vectors (arrays of doubles, no pointers): sent as bytes, like u.
+      static_assert(std::is_standard_layout_v<State> || std::is_trivially_destructible_v<State>);
+      if (g.size() == 0) return;
+      std::vector<std::size_t> gfirst, gcount;
+      for (const auto& sh : domain_.shares) {
+        const auto [lo, hi] = owned_bonds(g, sh.owned);
+        gfirst.push_back(lo);
+        gcount.push_back(hi - lo);
+      }
+      ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount, group_);
+    });
+    synced_whole_ = true;
+  }
   sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -360,6 +371,7 @@ void Solver::add_contacts(std::vector<double>* magnitude) {
 }
 
 std::vector<Sym3> Solver::particle_stress() {
+  synchronize();
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
   auto acc =
@@ -369,6 +381,7 @@ std::vector<Sym3> Solver::particle_stress() {
 }
 
 Metrics Solver::metrics() {
+  synchronize();
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
   Metrics m = quick_metrics();
@@ -384,6 +397,7 @@ Metrics Solver::metrics() {
 }
 
 Metrics Solver::quick_metrics() const {
+  assert(synced_motion_);
   const auto& p = model_.particles;
   const std::size_t n = static_cast<std::size_t>(p.n_owned);
   Metrics m;

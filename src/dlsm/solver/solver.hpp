@@ -79,10 +79,13 @@ class Solver {
   // Throws InputError for what a distributed step does not support. On one rank it does nothing.
   void distribute(ranks::Group group = {});
   const Domain& domain() const { return domain_; }
-  // Makes every rank's copy of the whole state (particles, bond states, counters, the bonds broken since
-  // the last call) the state of the serial run, before anything reads it (metrics, outputs, checkpoints).
-  // A collective of a distributed run; nothing on one rank.
-  void synchronize();
+  // Makes every rank's copy of the state the serial run's, before anything reads it: kMotion the
+  // displacements, velocities, counters and the bonds broken since the last call (enough for
+  // quick_metrics() and last_broken()), kWhole also the forces, strains, moments and every bond's state
+  // (metrics(), outputs, checkpoints; metrics() and particle_stress() ask for it themselves). A collective
+  // of a distributed run, a no-op once done since the last step; nothing on one rank.
+  enum class Sync { kMotion, kWhole };
+  void synchronize(Sync what = Sync::kWhole);
   // Seconds spent in the halo exchange and in synchronize() (a distributed run).
   double exchange_seconds() const { return exchange_seconds_; }
   double sync_seconds() const { return sync_seconds_; }
@@ -134,6 +137,7 @@ class Solver {
   std::uint64_t own_broken_continuum_ = 0, own_broken_joint_ = 0;
   SolverClock synced_clock_;
   double exchange_seconds_ = 0, sync_seconds_ = 0;
+  bool synced_motion_ = true, synced_whole_ = true;  // since the last step
   std::size_t bytes_sent_ = 0;
   void exchange_boundary();
   // Contacts: detection when needed, then their forces.
