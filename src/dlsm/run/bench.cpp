@@ -289,8 +289,14 @@ std::vector<BenchRecord> run_bench(const BenchOptions& o) {
       const auto t0 = Clock::now();
       for (int s = 0; s < o.steps; ++s) solver.step();
       // A distributed run takes as long as its slowest rank.
-      const double seconds = ranks::max(seconds_since(t0));
+      const double local = seconds_since(t0);
+      const double seconds = ranks::max(local);
+      // Each rank's time outside the exchange: its share of the work (a spread is load imbalance).
+      const double compute = local - (solver.exchange_seconds() - exchange0);
+      const double compute_max = ranks::max(compute), compute_min = -ranks::max(-compute);
       if (seconds < r.seconds) {
+        r.rank_compute_seconds_max = compute_max;
+        r.rank_compute_seconds_min = compute_min;
         r.exchange_seconds = ranks::max(solver.exchange_seconds() - exchange0);
         r.bytes_sent_per_rank_step =
             double(ranks::sum(solver.bytes_sent() - sent0)) / double(ranks::size()) / double(o.steps);
@@ -338,6 +344,8 @@ nlohmann::ordered_json to_json(const std::vector<BenchRecord>& records) {
                  {"exchange_seconds", r.exchange_seconds},
                  {"exchange_fraction", r.exchange_fraction},
                  {"bytes_sent_per_rank_step", r.bytes_sent_per_rank_step},
+                 {"rank_compute_seconds_min", r.rank_compute_seconds_min},
+                 {"rank_compute_seconds_max", r.rank_compute_seconds_max},
                  {"repeat", r.repeat},
                  {"contacts", r.contacts},
                  {"contact_builds", r.contact_builds},
@@ -390,10 +398,10 @@ std::string format_report(const std::vector<BenchRecord>& records) {
   if (f.ranks > 1)
     for (const auto& r : records)
       s += fmt::format(
-          "{} MPI ranks x {} threads: boundary exchange {:.4f} s ({:.1f} % of the steps, slowest rank), "
-          "{:.0f} "
-          "bytes sent per rank per step\n",
-          r.ranks, r.threads, r.exchange_seconds, 100 * r.exchange_fraction, r.bytes_sent_per_rank_step);
+          "{} MPI ranks x {} threads: boundary exchange {:.4f} s ({:.1f} % of the steps, the rank that waits "
+          "most), {:.0f} bytes sent per rank per step; the ranks' time outside it {:.4f} to {:.4f} s\n",
+          r.ranks, r.threads, r.exchange_seconds, 100 * r.exchange_fraction, r.bytes_sent_per_rank_step,
+          r.rank_compute_seconds_min, r.rank_compute_seconds_max);
   if (f.contacts)
     for (const auto& r : records)
       s += fmt::format(

@@ -41,6 +41,8 @@ struct BenchRecord {
   double exchange_seconds = 0;          // the slowest rank's time in the boundary exchange (timed steps)
   double exchange_fraction = 0;         // of the timed steps' wall time
   double bytes_sent_per_rank_step = 0;  // boundary messages, mean over the ranks
+  double rank_compute_seconds_min = 0;  // the timed steps less the exchange, fastest and slowest rank
+  double rank_compute_seconds_max = 0;
   int repeat = 0;
   bool contacts = false;
   long long contact_builds = 0;            // Verlet list builds in the timed steps (contacts)
