@@ -176,6 +176,7 @@ class Run::Impl {
   void halt(RunStatus status, std::string message);
   nlohmann::json summary() const;
   nlohmann::json contacts_json() const;
+  nlohmann::json ranks_json() const;
   nlohmann::json crack_tensors_json() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
 
@@ -618,6 +619,20 @@ nlohmann::json Run::Impl::contacts_json() const {
           {"force_seconds", c.force_seconds}};
 }
 
+// A distributed run's ranks (null on one rank): their count and particles, and rank 0's time in the
+// boundary exchange and in making the state whole, with the bytes it sent.
+nlohmann::json Run::Impl::ranks_json() const {
+  const auto& d = solver_.domain();
+  if (!d.distributed()) return nullptr;
+  nlohmann::json particles = nlohmann::json::array();
+  for (const auto& sh : d.shares) particles.push_back(sh.owned.size());
+  return {{"count", d.size},
+          {"particles", particles},
+          {"exchange_seconds", solver_.exchange_seconds()},
+          {"sync_seconds", solver_.sync_seconds()},
+          {"bytes_sent", solver_.bytes_sent()}};
+}
+
 // Oda's crack tensors of the joints (model/crack_tensor.hpp) and the compliance they add along the axes
 // (null without joints).
 nlohmann::json Run::Impl::crack_tensors_json() const {
@@ -684,6 +699,7 @@ nlohmann::json Run::Impl::summary() const {
             {"max_displacement", last_.max_displacement}}},
           {"contacts", contacts_json()},
           {"crack_tensors", crack_tensors_json()},
+          {"ranks", ranks_json()},
           {"state_digest", fmt::format("{:016x}", io::state_digest(model_))},
           {"kernel", std::string(kernel_name())}};
 }
