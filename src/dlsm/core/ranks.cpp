@@ -148,37 +148,41 @@ void all_gather_blocks([[maybe_unused]] void* data, [[maybe_unused]] std::size_t
 #endif
 }
 
+#ifdef DLSM_MPI
+namespace {
+// One value reduced over the group by op (the one body of sum, max and any).
+template <class T>
+T all_reduce(T mine, MPI_Datatype type, MPI_Op op, Group g) {
+  if (size(g) <= 1) return mine;
+  T out{};
+  MPI_Allreduce(&mine, &out, 1, type, op, comm(g));
+  return out;
+}
+}  // namespace
+#endif
+
 std::uint64_t sum(std::uint64_t mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size(g) > 1) {
-    std::uint64_t total = 0;
-    MPI_Allreduce(&mine, &total, 1, MPI_UINT64_T, MPI_SUM, comm(g));
-    return total;
-  }
-#endif
+  return all_reduce(mine, MPI_UINT64_T, MPI_SUM, g);
+#else
   return mine;
+#endif
 }
 
 double max(double mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size(g) > 1) {
-    double out = 0;
-    MPI_Allreduce(&mine, &out, 1, MPI_DOUBLE, MPI_MAX, comm(g));
-    return out;
-  }
-#endif
+  return all_reduce(mine, MPI_DOUBLE, MPI_MAX, g);
+#else
   return mine;
+#endif
 }
 
 bool any(bool mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
-  if (size(g) > 1) {
-    int in = mine ? 1 : 0, out = 0;
-    MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm(g));
-    return out != 0;
-  }
-#endif
+  return all_reduce(mine ? 1 : 0, MPI_INT, MPI_LOR, g) != 0;
+#else
   return mine;
+#endif
 }
 
 std::vector<std::vector<char>> exchange([[maybe_unused]] const std::vector<Outgoing>& sends,

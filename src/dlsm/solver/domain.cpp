@@ -105,6 +105,8 @@ Domain decompose(const Model& m, int rank, int size) {
       widen(s.read, particles_of(g.slabs, jr, n));
     });
     widen(s.read, s.owned);
+    d.owned_first.push_back(s.owned.first);
+    d.owned_count.push_back(s.owned.size());
     d.shares.push_back(std::move(s));
   }
   return d;

@@ -39,6 +39,8 @@ struct Domain {
   int rank = 0;
   int size = 1;
   std::vector<RankShare> shares;  // every rank's, so that each knows what the others need
+  // Every rank's owned particles as the blocks of an all-gather (first index, count), in rank order.
+  std::vector<std::size_t> owned_first, owned_count;
   const RankShare& mine() const { return shares[static_cast<std::size_t>(rank)]; }
   bool distributed() const { return size > 1; }
 };

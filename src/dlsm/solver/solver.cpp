@@ -159,13 +159,8 @@ void Solver::step(bool measure) {
     if (measure) {
       if (dist) {  // the ratio is a sum over every particle, in the serial order
         const auto t0 = std::chrono::steady_clock::now();
-        std::vector<std::size_t> first, count;
-        for (const auto& sh : domain_.shares) {
-          first.push_back(sh.owned.first);
-          count.push_back(sh.owned.size());
-        }
-        ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count, group_);
-        ranks::all_gather_blocks(magnitude_.data(), sizeof(double), first, count, group_);
+        gather_owned(p.f.data(), sizeof(Vec3));
+        gather_owned(magnitude_.data(), sizeof(double));
         sync_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
       const double ratio_num = deterministic_sum(n, [&](std::size_t i) {
@@ -284,18 +279,17 @@ void Solver::exchange_boundary() {
   exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void Solver::gather_owned(void* data, std::size_t unit) {
+  ranks::all_gather_blocks(data, unit, domain_.owned_first, domain_.owned_count, group_);
+}
+
 void Solver::synchronize(Sync what) {
   if (!domain_.distributed() || synced_whole_ || (what == Sync::kMotion && synced_motion_)) return;
   const auto t0 = std::chrono::steady_clock::now();
   auto& p = model_.particles;
   auto& b = model_.bonds;
-  std::vector<std::size_t> first, count;
-  for (const auto& sh : domain_.shares) {
-    first.push_back(sh.owned.first);
-    count.push_back(sh.owned.size());
-  }
   if (!synced_motion_) {
-    for (auto* arr : {&p.u, &p.v}) ranks::all_gather_blocks(arr->data(), sizeof(Vec3), first, count, group_);
+    for (auto* arr : {&p.u, &p.v}) gather_owned(arr->data(), sizeof(Vec3));
     // The breaks since the last call, in the serial order: step, then continuum before joint groups, then
     // bond (added to the step's list: step() clears it).
     std::string mine(own_events_.size() * sizeof(BrokenBond), '\0');
@@ -319,12 +313,12 @@ void Solver::synchronize(Sync what) {
     synced_motion_ = true;
   }
   if (what == Sync::kWhole) {
-    ranks::all_gather_blocks(p.f.data(), sizeof(Vec3), first, count, group_);
+    gather_owned(p.f.data(), sizeof(Vec3));
     for (int c = 0; c < 6; ++c) {
-      ranks::all_gather_blocks(p.strain.component(c), sizeof(double), first, count, group_);
-      ranks::all_gather_blocks(p.moment_inv.component(c), sizeof(double), first, count, group_);
+      gather_owned(p.strain.component(c), sizeof(double));
+      gather_owned(p.moment_inv.component(c), sizeof(double));
     }
-    if (!p.moment_bulk.empty()) ranks::all_gather_blocks(p.moment_bulk.data(), 1, first, count, group_);
+    if (!p.moment_bulk.empty()) gather_owned(p.moment_bulk.data(), 1);
     // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
     std::vector<std::size_t> bfirst, bcount;
     for (const auto& sh : domain_.shares) {

@@ -140,6 +140,8 @@ class Solver {
   bool synced_motion_ = true, synced_whole_ = true;  // since the last step
   std::size_t bytes_sent_ = 0;
   void exchange_boundary();
+  // Every rank's owned particles of a per-particle array (elements of `unit` bytes) to every rank.
+  void gather_owned(void* data, std::size_t unit);
   // Contacts: detection when needed, then their forces.
   void add_contacts(std::vector<double>* magnitude);
   std::size_t releases_at_build_ = 0;
