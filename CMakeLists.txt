@@ -41,26 +41,37 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# Open MPI (libopenmpi-dev): `mpirun -np P dlsm run | bench | sweep` (src/dlsm/core/ranks.*, the only file
+# that calls MPI). On when found; off in the sanitizer presets (Open MPI's own allocations are reported as
+# leaks).
+find_package(MPI QUIET COMPONENTS C)
+set(DLSM_MPI_DEFAULT OFF)
+if(MPI_C_FOUND AND NOT DLSM_BUILD_FUZZERS)
+  set(DLSM_MPI_DEFAULT ON)
+endif()
+option(DLSM_MPI "Build with MPI (mpirun -np P dlsm run | bench | sweep)" ${DLSM_MPI_DEFAULT})
+if(DLSM_MPI AND NOT MPI_C_FOUND)
+  message(FATAL_ERROR "DLSM_MPI needs MPI (apt-get install libopenmpi-dev openmpi-bin)")
+endif()
+
+# HDF5 (checkpoints). With MPI, the parallel library of Debian's libhdf5-openmpi-dev when it is installed:
+# every rank of a distributed run then writes its own rows of one checkpoint file (io/checkpoint.cpp);
+# without it rank 0 writes the whole file.
+if(DLSM_MPI)
+  set(HDF5_PREFER_PARALLEL TRUE)
+endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
+set(DLSM_HDF5_PARALLEL OFF)
+if(DLSM_MPI AND HDF5_IS_PARALLEL)
+  set(DLSM_HDF5_PARALLEL ON)
+endif()
+message(STATUS "dlsm: MPI ${DLSM_MPI}, parallel HDF5 checkpoints ${DLSM_HDF5_PARALLEL}")
 # Google Highway (libhwy-dev): runtime dispatch of the kernels (src/dlsm/kernels/targets.cpp).
 find_package(hwy CONFIG QUIET)
 if(NOT hwy_FOUND)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(HWY REQUIRED IMPORTED_TARGET libhwy)
   add_library(hwy::hwy ALIAS PkgConfig::HWY)
-endif()
-
-# Open MPI (libopenmpi-dev): `mpirun -np P dlsm sweep` runs P values at once (src/dlsm/core/ranks.*, the
-# only file that calls MPI). On when found; off in the sanitizer presets (Open MPI's own allocations are
-# reported as leaks).
-find_package(MPI QUIET COMPONENTS C)
-set(DLSM_MPI_DEFAULT OFF)
-if(MPI_C_FOUND AND NOT DLSM_BUILD_FUZZERS)
-  set(DLSM_MPI_DEFAULT ON)
-endif()
-option(DLSM_MPI "Build with MPI (mpirun -np P dlsm sweep: P values at once)" ${DLSM_MPI_DEFAULT})
-if(DLSM_MPI AND NOT MPI_C_FOUND)
-  message(FATAL_ERROR "DLSM_MPI needs MPI (apt-get install libopenmpi-dev openmpi-bin)")
 endif()
 
 add_library(dlsm_warnings INTERFACE)

@@ -7,7 +7,7 @@ pkgs=(
   libgtest-dev libgmock-dev libbenchmark-dev libhdf5-dev libhwy-dev
   python3-numpy python3-matplotlib python3-vtk9 pybind11-dev python3-dev python3-pytest
   clang libclang-rt-14-dev libomp-14-dev
-  libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin libhdf5-openmpi-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do

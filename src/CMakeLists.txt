@@ -21,3 +21,9 @@ target_include_directories(dlsm_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dlsm_lib
   PUBLIC dlsm_core dlsm_joints dlsm_analysis tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json hwy::hwy
   PRIVATE nanoflann::nanoflann hdf5::hdf5 dlsm_warnings)
+# Parallel HDF5 (checkpoints written by every rank, io/checkpoint.cpp): its hdf5.h includes mpi.h.
+if(DLSM_HDF5_PARALLEL)
+  target_link_libraries(dlsm_lib PRIVATE MPI::MPI_C)
+  target_compile_definitions(dlsm_lib PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  set_source_files_properties(dlsm/io/checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS DLSM_HDF5_PARALLEL)
+endif()

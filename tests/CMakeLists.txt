@@ -13,6 +13,10 @@ function(dlsm_test_tier name label)
   # hdf5: the restart tests edit checkpoints.
   target_link_libraries(${name} PRIVATE dlsm::dlsm GTest::gtest_main dlsm_warnings hdf5::hdf5)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  if(DLSM_HDF5_PARALLEL)  # its hdf5.h includes mpi.h
+    target_link_libraries(${name} PRIVATE MPI::MPI_C)
+    target_compile_definitions(${name} PRIVATE OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
+  endif()
   target_compile_definitions(${name} PRIVATE DLSM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              DLSM_BINARY="$<TARGET_FILE:dlsm>")
   add_dependencies(${name} dlsm)

@@ -3,10 +3,14 @@
 // threads per rank, and a checkpoint written on 3 ranks resumes on 2. Each test starts mpirun (as root in
 // CI, oversubscribed on two cores) and compares with the same command on one process.
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
+#include "dlsm/io/checkpoint.hpp"
 #include "support/cli_support.hpp"
 
 namespace dlsm {
@@ -54,6 +58,44 @@ TEST(MpiRun, JointedSlopeWithFractureIsBitwiseTheSerialRunOnOneToFourRanks) {
   std::filesystem::remove_all(serial);
 }
 
+// Every dataset of an HDF5 file as its raw values (in its own type), by name.
+std::map<std::string, std::vector<unsigned char>> datasets_of(const std::filesystem::path& file) {
+  std::map<std::string, std::vector<unsigned char>> out;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(f, 0) << file;
+  if (f < 0) return out;
+  H5Literate(
+      f, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+      [](hid_t g, const char* name, const H5L_info_t*, void* data) -> herr_t {
+        const hid_t ds = H5Dopen2(g, name, H5P_DEFAULT);
+        const hid_t type = H5Dget_type(ds), space = H5Dget_space(ds);
+        const auto bytes = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)) * H5Tget_size(type);
+        auto& values = (*static_cast<std::map<std::string, std::vector<unsigned char>>*>(data))[name];
+        values.resize(bytes);
+        if (bytes > 0) H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data());
+        H5Sclose(space);
+        H5Tclose(type);
+        H5Dclose(ds);
+        return 0;
+      },
+      &out);
+  H5Fclose(f);
+  return out;
+}
+
+int written_by_ranks(const std::filesystem::path& file) {
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t a = H5Aopen(f, "written_by_ranks", H5P_DEFAULT);
+  int n = 0;
+  H5Aread(a, H5T_NATIVE_INT, &n);
+  H5Aclose(a);
+  H5Fclose(f);
+  return n;
+}
+
+// The checkpoint is written by the three ranks into one file (parallel HDF5, each rank its own rows of the
+// per-particle and per-bond arrays), which holds value for value the datasets of the serial run's checkpoint
+// at the same step; resumed on two ranks it ends bitwise where the uninterrupted serial run ends.
 TEST(MpiRun, CheckpointWrittenOnThreeRanksResumesOnTwoAsTheUninterruptedSerialRun) {
   const auto serial = temp_dir("mpirun_ckpt_serial"), dir = temp_dir("mpirun_ckpt");
   const auto a =
@@ -61,15 +103,53 @@ TEST(MpiRun, CheckpointWrittenOnThreeRanksResumesOnTwoAsTheUninterruptedSerialRu
   ASSERT_EQ(a.exit_code, 0) << a.output;
   std::string first = kSlope;
   first.replace(first.find("--stop-after 3000"), 17, "--stop-after 1400");
+  const auto half = temp_dir("mpirun_ckpt_serial_1400");
+  const auto s = run_dlsm("run " + first + " --threads 1 -q --out '" + half.string() + "'", half / "log");
+  ASSERT_EQ(s.exit_code, 0) << s.output;
   const auto b = mpirun(3, "run " + first + " --threads 1 -q --out '" + dir.string() + "'", dir / "log1");
   ASSERT_EQ(b.exit_code, 0) << b.output;
   ASSERT_TRUE(std::filesystem::exists(dir / "checkpoint.h5"));
+  EXPECT_EQ(written_by_ranks(half / "checkpoint.h5"), 1);
+  EXPECT_EQ(written_by_ranks(dir / "checkpoint.h5"), io::parallel_checkpoints() ? 3 : 1);
+  {
+    const auto one = datasets_of(half / "checkpoint.h5"), three = datasets_of(dir / "checkpoint.h5");
+    EXPECT_GT(one.size(), 10u);
+    ASSERT_EQ(one.size(), three.size());
+    for (const char* rows : {"u", "v", "moment_inv", "bond_state"})
+      EXPECT_TRUE(one.count(rows) && !one.at(rows).empty()) << rows;
+    std::size_t joint_values = 0;  // the joint groups' states, written by rows too
+    for (const auto& [name, values] : one) {
+      ASSERT_TRUE(three.count(name)) << name;
+      EXPECT_TRUE(values == three.at(name)) << name;
+      if (name.rfind("urd_", 0) == 0 || name.rfind("mohr_coulomb_", 0) == 0) joint_values += values.size();
+    }
+    EXPECT_GT(joint_values, 0u);
+  }
+  std::filesystem::remove_all(half);
   const auto c =
       mpirun(2, "run --resume '" + (dir / "checkpoint.h5").string() + "' --stop-after 3000 --threads 1 -q",
              dir / "log2");
   ASSERT_EQ(c.exit_code, 0) << c.output;
   expect_same_run(serial, dir);
   std::filesystem::remove_all(serial);
+  std::filesystem::remove_all(dir);
+}
+
+// A checkpoint the ranks cannot write (here its temporary name is taken by a directory): one error, printed
+// once, and every rank exits with the run-time error's code (4) instead of being aborted; the results
+// written before it stay complete.
+TEST(MpiRun, CheckpointThatCannotBeWrittenFailsOnEveryRankWithOneMessage) {
+  const auto dir = temp_dir("mpirun_ckpt_fails");
+  std::filesystem::create_directories(dir / "out" / "checkpoint.h5.tmp" / "x");
+  std::string args = kSlope;
+  args.replace(args.find("--stop-after 3000"), 17, "--stop-after 200");
+  const auto r =
+      mpirun(3, "run " + args + " --threads 1 -q --out '" + (dir / "out").string() + "'", dir / "log");
+  EXPECT_EQ(r.exit_code, 4) << r.output;
+  EXPECT_EQ(count(r.output, "cannot create checkpoint"), 1u) << r.output;
+  EXPECT_EQ(count(r.output, "MPI_ABORT"), 0u) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out" / "checkpoint.h5"));
+  EXPECT_EQ(read_csv(dir / "out" / "history.csv").rows(), 5u);  // steps 0, 50, ..., 200
   std::filesystem::remove_all(dir);
 }
 

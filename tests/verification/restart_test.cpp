@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "dlsm/io/checkpoint.hpp"
 #include "dlsm/laws/law_list.hpp"
 #include "support/cli_support.hpp"
 
@@ -187,6 +188,26 @@ TEST(Restart, BartonBandisJointResumesBitwise) {
 // A damaged checkpoint is either refused with a message that names it, or (damage where nothing is read, such
 // as unused bytes of the HDF5 file) resumes to exactly the state of the uninterrupted run: never a silently
 // different run.
+// Checkpoint format 4 changed only how the checksum hashes the datasets (in blocks, so that threads and ranks
+// share it). tests/data/checkpoint_v3/ is a run of restart_sliding.toml with output.vtk = false stopped at
+// step 200 by dlsm before that change (version 3), with its outputs: this dlsm resumes it to the
+// uninterrupted run's end, bitwise.
+TEST(Restart, VersionThreeCheckpointResumesToTheUninterruptedRun) {
+  const auto data = std::filesystem::path(DLSM_SOURCE_DIR) / "tests/data/checkpoint_v3";
+  EXPECT_EQ(io::read_checkpoint_header(data / "checkpoint.h5").version, 3);
+  const auto full = temp_dir("v3full"), part = temp_dir("v3part");
+  std::filesystem::remove_all(part);
+  std::filesystem::copy(data, part, std::filesystem::copy_options::recursive);
+  const auto a = run_dlsm("run " + kJointed.file + " -q --set output.vtk=false --out '" + full.string() + "'",
+                          full / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto b = run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "' -q", part / "log2");
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  expect_same_run(full, part);
+  std::filesystem::remove_all(full);
+  std::filesystem::remove_all(part);
+}
+
 TEST(Restart, CorruptCheckpointsAreRefusedOrHarmless) {
   const auto dir = temp_dir("corrupt");
   const auto ref = dir / "ref", part = dir / "part";

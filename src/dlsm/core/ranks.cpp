@@ -103,6 +103,13 @@ int size([[maybe_unused]] Group g) {
   return 1;
 }
 
+const void* communicator([[maybe_unused]] Group g) {
+#ifdef DLSM_MPI
+  if (running()) return &groups().at(static_cast<std::size_t>(g.id));
+#endif
+  return nullptr;
+}
+
 std::vector<std::string> all_gather(const std::string& mine, [[maybe_unused]] Group g) {
 #ifdef DLSM_MPI
   const int n = size(g);
@@ -220,8 +227,8 @@ void abort_all(int code) {
   std::exit(code);
 }
 
-void collective(const std::function<void()>& f) {
-  if (size() == 1) {  // one rank: nobody waits for it, its error goes up as it was thrown
+void collective(const std::function<void()>& f, Group g) {
+  if (size(g) == 1) {  // one rank: nobody waits for it, its error goes up as it was thrown
     f();
     return;
   }
@@ -234,7 +241,7 @@ void collective(const std::function<void()>& f) {
   } catch (const std::exception& e) {
     outcome = std::string("R") + e.what();
   }
-  for (const auto& o : all_gather(outcome)) {
+  for (const auto& o : all_gather(outcome, g)) {
     if (o.empty()) continue;
     shared_error = true;
     if (o[0] == 'I') throw InputError(o.substr(1));

@@ -33,6 +33,10 @@ Group split(int group_size);
 int rank(Group g = {});  // 0 ... size(g) - 1
 int size(Group g = {});
 
+// The group's MPI communicator (a pointer to its MPI_Comm) for a library that takes one, parallel HDF5
+// (io/checkpoint.cpp); nullptr when MPI is not running.
+const void* communicator(Group g = {});
+
 // Every rank's text, in rank order, on every rank (a collective: every rank must call it).
 std::vector<std::string> all_gather(const std::string& mine, Group g = {});
 
@@ -60,10 +64,10 @@ std::vector<std::vector<char>> exchange(const std::vector<Outgoing>& sends, cons
 // others would otherwise wait for in their next collective.
 [[noreturn]] void abort_all(int code);
 
-// Runs f on every rank and makes its failure shared: when f throws on any rank, every rank throws the
-// lowest failing rank's error (an InputError stays an InputError), so that all of them report it and exit
-// with the same code.
-void collective(const std::function<void()>& f);
+// Runs f on every rank of the group and makes its failure shared: when f throws on any rank, every rank
+// throws the lowest failing rank's error (an InputError stays an InputError), so that all of them report it
+// and exit with the same code.
+void collective(const std::function<void()>& f, Group g = {});
 
 // True after collective() rethrew an error on this rank (main() then exits normally with its code instead
 // of aborting the other ranks).

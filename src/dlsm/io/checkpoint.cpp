@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <functional>
 #include <system_error>
 #include <tuple>
@@ -15,6 +16,7 @@
 #include "dlsm/core/atomic_file.hpp"
 #include "dlsm/core/error.hpp"
 #include "dlsm/core/interrupt.hpp"
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/model/moments.hpp"
 
 namespace dlsm::io {
@@ -70,6 +72,11 @@ struct Dataset {
   std::size_t size = 0;
   bool or_empty = false;
   bool any_size = false;  // a list whose length is part of the state (the contacts)
+  // Whose rows its values are, width values each (a checkpoint written by every rank writes each rank's
+  // rows, OwnedRows): kNoRows (written whole by rank 0), kParticleRows, kBondRows or joint group k >= 0.
+  int rows = kNoRows;
+  std::size_t width = 1;
+  static constexpr int kNoRows = -3, kParticleRows = -2, kBondRows = -1;
 };
 
 template <class T>
@@ -77,25 +84,35 @@ Dataset dataset(std::string name, std::vector<T> values, std::size_t size, bool 
   return {std::move(name), std::move(values), size, or_empty};
 }
 
+// The same, of `rows` (Dataset::rows) with `width` values per row.
+template <class T>
+Dataset row_dataset(std::string name, std::vector<T> values, int rows, std::size_t count, std::size_t width,
+                    bool or_empty = false) {
+  Dataset d{std::move(name), std::move(values), count * width, or_empty};
+  d.rows = rows;
+  d.width = width;
+  return d;
+}
+
 // The values of one State member over the bonds of a group: uint8_t as bytes, double and Vec3 as doubles.
 template <class States, class Member>
-Dataset state_member(std::string name, const States& state, Member member) {
+Dataset state_member(std::string name, const States& state, Member member, int rows) {
   using T = std::decay_t<decltype(state.front().*member)>;
   const std::size_t n = state.size();
   if constexpr (std::is_same_v<T, std::uint8_t>) {
     std::vector<std::uint8_t> out(n);
     for (std::size_t e = 0; e < n; ++e) out[e] = state[e].*member;
-    return dataset(std::move(name), std::move(out), n);
+    return row_dataset(std::move(name), std::move(out), rows, n, 1);
   } else if constexpr (std::is_same_v<T, double>) {
     std::vector<double> out(n);
     for (std::size_t e = 0; e < n; ++e) out[e] = state[e].*member;
-    return dataset(std::move(name), std::move(out), n);
+    return row_dataset(std::move(name), std::move(out), rows, n, 1);
   } else {
     static_assert(std::is_same_v<T, Vec3>, "a State member must be uint8_t, double or Vec3");
     std::vector<double> out(3 * n);
     for (std::size_t e = 0; e < n; ++e)
       for (int c = 0; c < 3; ++c) out[3 * e + static_cast<std::size_t>(c)] = (state[e].*member)[c];
-    return dataset(std::move(name), std::move(out), 3 * n);
+    return row_dataset(std::move(name), std::move(out), rows, n, 3);
   }
 }
 
@@ -210,18 +227,23 @@ std::vector<Dataset> gather(const Model& m) {
   const auto& p = m.particles;
   const std::size_t n = p.x0.size();
   std::vector<Dataset> out;
-  out.push_back(dataset("u", flat3(p.u), 3 * n));
-  out.push_back(dataset("v", flat3(p.v), 3 * n));
-  out.push_back(dataset("moment_inv", flat_sym(p.moment_inv), 6 * n));
-  out.push_back(dataset("bond_state", m.bonds.state, m.bonds.size()));
-  out.push_back(dataset("prestrain", flat_sym(p.prestrain), 6 * n, true));
+  constexpr int kP = Dataset::kParticleRows;
+  out.push_back(row_dataset("u", flat3(p.u), kP, n, 3));
+  out.push_back(row_dataset("v", flat3(p.v), kP, n, 3));
+  out.push_back(row_dataset("moment_inv", flat_sym(p.moment_inv), kP, n, 6));
+  out.push_back(row_dataset("bond_state", m.bonds.state, Dataset::kBondRows, m.bonds.size(), 1));
+  out.push_back(row_dataset("prestrain", flat_sym(p.prestrain), kP, n, 6, true));
+  int group = 0;
   for_each_group(m.joint_groups, [&](const auto& g) {
     using Law = typename std::decay_t<decltype(g)>::Law;
     const std::string law(Law::kName);
-    out.push_back(dataset(law + "_du0", flat3(g.du0), 3 * g.size(), true));
+    out.push_back(row_dataset(law + "_du0", flat3(g.du0), group, g.size(), 3, true));
     std::apply(
-        [&](const auto&... f) { (out.push_back(state_member(law + "_" + f.name, g.state, f.member)), ...); },
+        [&](const auto&... f) {
+          (out.push_back(state_member(law + "_" + f.name, g.state, f.member, group)), ...);
+        },
         Law::State::fields());
+    ++group;
   });
   add_contact_sets(m, out);
   return out;
@@ -263,9 +285,60 @@ std::uint64_t digest(const std::vector<Dataset>& sets) {
   return h.h;
 }
 
-// The checksum of a file: its header (case, clock, series, run id) and its datasets, so that a damaged byte
-// anywhere in what is read back is found.
-std::uint64_t checksum(const CheckpointHeader& hd, const std::vector<Dataset>& sets) {
+// The datasets' part of a version 4 checksum: every dataset cut into blocks of kHashBlock values, each block
+// hashed on its own (FNV-1a of its bytes), then the value count and the block hashes of every dataset in
+// order. The blocks are independent, so threads and ranks hash them in parallel (a rank the blocks that
+// start in its rows) and the result does not depend on how many did. Version 3 hashed all bytes in one
+// sequence (digest()), which one thread of one rank must do.
+inline constexpr std::size_t kHashBlock = std::size_t{1} << 16;
+
+std::size_t block_count(const Dataset& d) {
+  const std::size_t n = std::visit([](const auto& v) { return v.size(); }, d.values);
+  return (n + kHashBlock - 1) / kHashBlock;
+}
+
+// The hashes of blocks [b0, b1) of d into out[b0, b1).
+void hash_blocks(const Dataset& d, std::size_t b0, std::size_t b1, std::uint64_t* out) {
+  std::visit(
+      [&](const auto& v) {
+        const auto nb = static_cast<std::ptrdiff_t>(b1 - b0);
+#pragma omp parallel for schedule(static) if (nb > 1)
+        for (std::ptrdiff_t k = 0; k < nb; ++k) {
+          const std::size_t b = b0 + static_cast<std::size_t>(k);
+          const std::size_t first = b * kHashBlock, count = std::min(kHashBlock, v.size() - first);
+          Digest h;
+          h.add(v.data() + first, count * sizeof(v[0]));
+          out[b] = h.h;
+        }
+      },
+      d.values);
+}
+
+// Combines the block hashes of every dataset (blocks[k]: dataset k's, all of them).
+std::uint64_t block_digest(const std::vector<Dataset>& sets,
+                           const std::vector<std::vector<std::uint64_t>>& blocks) {
+  Digest h;
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const std::uint64_t n = std::visit([](const auto& v) { return v.size(); }, sets[k].values);
+    h.add(&n, sizeof n);
+    h.add(blocks[k]);
+  }
+  return h.h;
+}
+
+// Every dataset's block hashes, on this process.
+std::vector<std::vector<std::uint64_t>> all_block_hashes(const std::vector<Dataset>& sets) {
+  std::vector<std::vector<std::uint64_t>> blocks;
+  for (const auto& d : sets) {
+    blocks.emplace_back(block_count(d));
+    hash_blocks(d, 0, blocks.back().size(), blocks.back().data());
+  }
+  return blocks;
+}
+
+// The checksum of a file: its header (case, clock, series, run id) and its datasets' digest (block_digest
+// for version 4, digest for version 3), so that a damaged byte anywhere in what is read back is found.
+std::uint64_t checksum(const CheckpointHeader& hd, std::uint64_t data) {
   Digest h;
   auto add_text = [&](const std::string& t) {
     const std::uint64_t n = t.size();
@@ -285,7 +358,6 @@ std::uint64_t checksum(const CheckpointHeader& hd, const std::vector<Dataset>& s
       h.add(&e.time, sizeof e.time);
       add_text(e.file);
     }
-  const std::uint64_t data = digest(sets);
   h.add(&data, sizeof data);
   return h.h;
 }
@@ -328,8 +400,12 @@ hid_t h5type<int>() {
 
 class Writer {
  public:
-  explicit Writer(const std::string& path)
-      : path_(path), file_(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose) {
+  // A new file, or (append) the file the ranks' rows were written into.
+  explicit Writer(const std::string& path, bool append = false)
+      : path_(path),
+        file_(append ? H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)
+                     : H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+              H5Fclose) {
     if (file_.id < 0) throw RuntimeError(fmt::format("cannot create checkpoint '{}'", path_));
   }
   template <class T>
@@ -453,41 +529,202 @@ std::uint64_t state_digest(const Model& m) {
   return digest(gather(m));
 }
 
-void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& h, const Model& m) {
+namespace {
+
+// The header, the scalars and every dataset of `sets` that `written` does not mark (all of them in a file
+// written by one rank), then the checksum of the whole.
+void write_whole(Writer& w, const CheckpointHeader& h, const Model& m, const std::vector<Dataset>& sets,
+                 const std::vector<bool>& written, int ranks_writing, std::uint64_t data_digest) {
+  w.attribute("format_version", kCheckpointVersion);
+  w.text("case_text", h.case_text);
+  w.text("base_dir", h.base_dir);
+  w.attribute("stage_index", h.clock.stage_index);
+  w.attribute("stage_step", h.clock.stage_step);
+  w.attribute("steps", static_cast<long long>(h.clock.solver.steps));
+  w.attribute("time", h.clock.solver.time);
+  w.attribute("stage_time", h.clock.solver.stage_time);
+  w.attribute("broken_continuum", h.clock.solver.broken_continuum);
+  w.attribute("broken_joint", h.clock.solver.broken_joint);
+  w.attribute("last_ratio", h.clock.solver.last_ratio);
+  w.attribute("particles", static_cast<long long>(m.particles.size()));
+  w.attribute("run_id", h.run_id);
+  w.attribute("surface_correction", static_cast<int>(m.lattice.surface_correction));
+  w.attribute("written_by_ranks", ranks_writing);  // information only (not read back, not in the checksum)
+  // A dataset of no values (the groups of joint laws no joint uses) is not written: a checkpoint holds what
+  // its model needs, the same whatever laws JointLaws lists (read_checkpoint_state accepts their absence).
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    const auto& d = sets[k];
+    if (!written[k] && (d.size > 0 || d.any_size))
+      std::visit([&](const auto& v) { w.dataset(d.name.c_str(), v); }, d.values);
+  }
+  write_series(w, "particle_frames", h.particle_frames);
+  write_series(w, "bond_frames", h.bond_frames);
+  w.attribute("checksum", checksum(h, data_digest));
+  w.close();
+}
+
+#ifdef DLSM_HDF5_PARALLEL
+// Written row by row by every rank: a dataset of rows that the model fills (not an in-situ pre-strain never
+// applied, which is empty).
+bool by_rows(const Dataset& d) {
+  return d.rows != Dataset::kNoRows && d.size > 0 &&
+         std::visit([&](const auto& v) { return v.size() == d.size; }, d.values);
+}
+
+// The rows of dataset d (Dataset::rows) that `mine` holds.
+std::pair<std::size_t, std::size_t> rows_of(const Dataset& d, const OwnedRows& mine) {
+  if (d.rows == Dataset::kParticleRows) return {mine.particles.first, mine.particles.last};
+  if (d.rows == Dataset::kBondRows) return mine.bonds;
+  return mine.joint.at(static_cast<std::size_t>(d.rows));
+}
+
+// Every dataset's block hashes (block_digest) on every rank of the group: each rank hashes the blocks that
+// start in its rows of the datasets written by rows, rank 0 the other datasets' blocks.
+std::vector<std::vector<std::uint64_t>> shared_block_hashes(const std::vector<Dataset>& sets,
+                                                            const RankRows& r) {
+  const int me = ranks::rank(r.group);
+  std::vector<std::vector<std::uint64_t>> blocks;
+  for (const auto& d : sets) {
+    const std::size_t nb = block_count(d);
+    blocks.emplace_back(nb, 0);
+    std::vector<std::size_t> first, count;
+    for (std::size_t k = 0; k < r.all.size(); ++k) {
+      std::size_t b0 = 0, b1 = k == 0 ? nb : 0;
+      if (by_rows(d)) {
+        const auto [lo, hi] = rows_of(d, r.all[k]);
+        b0 = std::min(nb, (lo * d.width + kHashBlock - 1) / kHashBlock);
+        b1 = std::max(b0, std::min(nb, (hi * d.width + kHashBlock - 1) / kHashBlock));
+      }
+      first.push_back(b0);
+      count.push_back(b1 - b0);
+      if (static_cast<int>(k) == me) hash_blocks(d, b0, b1, blocks.back().data());
+    }
+    if (nb > 0) ranks::all_gather_blocks(blocks.back().data(), sizeof(std::uint64_t), first, count, r.group);
+  }
+  return blocks;
+}
+
+// Every rank creates the row datasets of `sets` in a new file `path` and writes its own rows of each, all of
+// it collectively (MPI-IO). Returns the first error, empty if none; every rank makes the same calls in the
+// same order whatever happens, and a dataset that one rank could not create is written by none.
+std::string write_rows(const std::string& path, const std::vector<Dataset>& sets, const OwnedRows& mine,
+                       ranks::Group group) {
+  std::string error;
+  const auto fail = [&](std::string what) {
+    if (error.empty()) error = std::move(what);
+  };
+  H5Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  const auto* comm = static_cast<const MPI_Comm*>(ranks::communicator(group));
+  if (comm == nullptr || H5Pset_fapl_mpio(fapl, *comm, MPI_INFO_NULL) < 0)
+    return fmt::format("cannot open checkpoint '{}' for parallel writing (MPI-IO)", path);
+  H5Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+  if (file.id < 0) fail(fmt::format("cannot create checkpoint '{}'", path));
+  // Every value is written by one rank: HDF5 need not fill the datasets first.
+  H5Id dcpl(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_fill_time(dcpl, H5D_FILL_TIME_NEVER);
+  // Collective writes: MPI-IO gathers the ranks' rows into large contiguous writes (0.41 s against 0.58 s for
+  // independent writes of 210 MB from 2 ranks here, docs/PERFORMANCE.md).
+  H5Id collective(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  H5Pset_dxpl_mpio(collective, H5FD_MPIO_COLLECTIVE);
+  for (const auto& d : sets) {
+    if (!by_rows(d)) continue;
+    const auto rows = rows_of(d, mine);
+    std::visit(
+        [&](const auto& v) {
+          using T = typename std::decay_t<decltype(v)>::value_type;
+          const hsize_t n = v.size();
+          H5Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+          H5Id ds(H5Dcreate2(file, d.name.c_str(), h5type<T>(), space, H5P_DEFAULT, dcpl, H5P_DEFAULT),
+                  H5Dclose);
+          const hsize_t start = rows.first * d.width, count = (rows.second - rows.first) * d.width;
+          // Agreed before the collective write, so that no rank waits in it for one that cannot join.
+          if (ranks::any(ds.id < 0 || start + count > n, group))
+            return fail(fmt::format("cannot create dataset '{}' of checkpoint '{}'", d.name, path));
+          // A rank without rows of this dataset joins with an empty selection.
+          const hsize_t memory_count = count > 0 ? count : 1;
+          H5Id memory(H5Screate_simple(1, &memory_count, nullptr), H5Sclose);
+          const bool selected =
+              count > 0 ? H5Sselect_hyperslab(space, H5S_SELECT_SET, &start, nullptr, &count, nullptr) >= 0
+                        : H5Sselect_none(space) >= 0 && H5Sselect_none(memory) >= 0;
+          if (!selected || H5Dwrite(ds, h5type<T>(), memory, space, collective, v.data() + start) < 0)
+            fail(fmt::format("cannot write dataset '{}' of checkpoint '{}' (disk full?)", d.name, path));
+        },
+        d.values);
+  }
+  return error;
+}
+
+#endif
+
+}  // namespace
+
+bool parallel_checkpoints() {
+#ifdef DLSM_HDF5_PARALLEL
+  return true;
+#else
+  return false;
+#endif
+}
+
+void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& h, const Model& m,
+                      const RankRows* mine) {
   quiet_hdf5();
   const interrupt::WriteSection section;  // an abort by signal waits for the checkpoint to be complete
   const std::filesystem::path tmp = temporary_name(file);
+  const auto sets = gather(m);
+  if (mine == nullptr) {
+    try {
+      Writer w(tmp.string());
+      write_whole(w, h, m, sets, std::vector<bool>(sets.size(), false), 1,
+                  block_digest(sets, all_block_hashes(sets)));
+    } catch (...) {
+      discard_temporary(file);
+      throw;
+    }
+    commit_written_file(file);
+    return;
+  }
+#ifdef DLSM_HDF5_PARALLEL
+  // Every rank its rows of the large arrays; then rank 0 the rest (the header, the scalars, the lists that
+  // are not rows) and the checksum, which it computes from its copy of the whole synchronized state. Each
+  // part is a collective: a failure on any rank is every rank's error (reported once, the same exit code).
+  const ranks::Group group = mine->group;
+  const bool root = ranks::rank(group) == 0;
+  DLSM_CHECK(mine->all.size() == static_cast<std::size_t>(ranks::size(group)),
+             "write_checkpoint: one OwnedRows per rank of the group");
+  const OwnedRows& own = mine->all[static_cast<std::size_t>(ranks::rank(group))];
+  const std::uint64_t data_digest = block_digest(sets, shared_block_hashes(sets, *mine));
   try {
-    Writer w(tmp.string());
-    w.attribute("format_version", kCheckpointVersion);
-    w.text("case_text", h.case_text);
-    w.text("base_dir", h.base_dir);
-    w.attribute("stage_index", h.clock.stage_index);
-    w.attribute("stage_step", h.clock.stage_step);
-    w.attribute("steps", static_cast<long long>(h.clock.solver.steps));
-    w.attribute("time", h.clock.solver.time);
-    w.attribute("stage_time", h.clock.solver.stage_time);
-    w.attribute("broken_continuum", h.clock.solver.broken_continuum);
-    w.attribute("broken_joint", h.clock.solver.broken_joint);
-    w.attribute("last_ratio", h.clock.solver.last_ratio);
-    w.attribute("particles", static_cast<long long>(m.particles.size()));
-    w.attribute("run_id", h.run_id);
-    w.attribute("surface_correction", static_cast<int>(m.lattice.surface_correction));
-    const auto sets = gather(m);
-    // A dataset of no values (the groups of joint laws no joint uses) is not written: a checkpoint holds what
-    // its model needs, the same whatever laws JointLaws lists (read_checkpoint_state accepts their absence).
-    for (const auto& d : sets)
-      if (d.size > 0 || d.any_size)
-        std::visit([&](const auto& v) { w.dataset(d.name.c_str(), v); }, d.values);
-    write_series(w, "particle_frames", h.particle_frames);
-    write_series(w, "bond_frames", h.bond_frames);
-    w.attribute("checksum", checksum(h, sets));
-    w.close();
+    ranks::collective(
+        [&] {
+          if (const std::string e = write_rows(tmp.string(), sets, own, group); !e.empty())
+            throw RuntimeError(e);
+        },
+        group);
+    ranks::collective(
+        [&] {
+          if (!root) return;
+          std::vector<bool> written;
+          for (const auto& d : sets) written.push_back(by_rows(d));
+          Writer w(tmp.string(), true);
+          write_whole(w, h, m, sets, written, ranks::size(group), data_digest);
+        },
+        group);
   } catch (...) {
-    discard_temporary(file);
+    if (root) discard_temporary(file);
     throw;
   }
-  commit_written_file(file);
+  ranks::collective(
+      [&] {
+        if (root) commit_written_file(file);
+      },
+      group);
+#else
+  throw RuntimeError(
+      fmt::format("checkpoint '{}': this dlsm is built without parallel HDF5, so one rank "
+                  "writes the checkpoint (write_checkpoint without rows)",
+                  file.string()));
+#endif
 }
 
 CheckpointHeader read_checkpoint_header(const std::filesystem::path& file) {
@@ -495,8 +732,9 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& file) {
   Reader r(file.string());
   CheckpointHeader h;
   h.version = r.attribute<int>("format_version");
-  if (h.version != kCheckpointVersion)
-    r.corrupt(fmt::format("format version {} (this dlsm reads version {})", h.version, kCheckpointVersion));
+  if (h.version != kCheckpointVersion && h.version != 3)
+    r.corrupt(
+        fmt::format("format version {} (this dlsm reads versions 3 and {})", h.version, kCheckpointVersion));
   h.case_text = r.text("case_text");
   h.base_dir = r.text("base_dir");
   h.clock.stage_index = r.attribute<int>("stage_index");
@@ -543,7 +781,8 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
         },
         d.values);
   }
-  if (checksum(header, sets) != r.attribute<std::uint64_t>("checksum"))
+  const std::uint64_t data = header.version == 3 ? digest(sets) : block_digest(sets, all_block_hashes(sets));
+  if (checksum(header, data) != r.attribute<std::uint64_t>("checksum"))
     r.corrupt("checksum mismatch (the file was modified or damaged)");
   scatter(sets, m, [&](const std::string& why) { r.corrupt(why); });
 }

@@ -8,14 +8,17 @@
 #include <string>
 #include <vector>
 
+#include "dlsm/core/ranks.hpp"
 #include "dlsm/model/model.hpp"
+#include "dlsm/solver/domain.hpp"
 #include "dlsm/solver/solver.hpp"
 
 namespace dlsm::io {
 
 // 2: continuum bonds stored in lane-block order; 3: joint state per law group, datasets named by law and
-// State member
-inline constexpr int kCheckpointVersion = 3;
+// State member; 4: the datasets' checksum from hashes of blocks of values (computed in parallel by threads
+// and ranks). Versions 3 and 4 are read.
+inline constexpr int kCheckpointVersion = 4;
 
 struct SeriesEntry {
   double time;
@@ -41,9 +44,26 @@ struct CheckpointHeader {
   bool surface_correction = false;
 };
 
+// True when this dlsm is built with parallel HDF5 (libhdf5-openmpi-dev): every rank of a distributed run can
+// write its rows of one checkpoint (write_checkpoint with RankRows).
+bool parallel_checkpoints();
+
+// A checkpoint written by every rank of a group: every rank's rows of the state arrays (owned_rows), in rank
+// order.
+struct RankRows {
+  ranks::Group group;
+  std::vector<OwnedRows> all;
+};
+
 // Writes `file` atomically (core/atomic_file.hpp). Throws RuntimeError on any failure (the previous
-// checkpoint stays intact and no temporary file is left).
-void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& header, const Model& model);
+// checkpoint stays intact and no temporary file is left). Without `mine` the caller writes the whole file.
+// With it (parallel_checkpoints() only) every rank of mine->group calls it at the same point, each with the
+// whole synchronized state (Solver::synchronize) and its own rows: the ranks write the per-particle and
+// per-bond arrays through MPI-IO, each its rows, then rank 0 the header, the rest and the checksum, from
+// its `header` (the others' is not read). The file is the one a single rank writes, value for value, and a
+// failure on any rank throws the same RuntimeError on all of them.
+void write_checkpoint(const std::filesystem::path& file, const CheckpointHeader& header, const Model& model,
+                      const RankRows* mine = nullptr);
 
 // Reads the header; throws InputError if the file is missing, truncated, corrupt or of another version.
 CheckpointHeader read_checkpoint_header(const std::filesystem::path& file);

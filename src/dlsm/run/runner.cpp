@@ -197,6 +197,8 @@ class Run::Impl {
   double last_progress_ = -1.0;
   double blowup_ = 0;
   double next_checkpoint_time_ = kInf;
+  int checkpoints_written_ = 0;
+  double checkpoint_seconds_ = 0;  // writing them (after the state is made whole, sync_seconds)
   fs::path checkpoint_file_;
   std::string case_text_;
   bool halted_ = false;
@@ -291,12 +293,27 @@ void Run::Impl::checkpoint(int stage_index, long long stage_step) {
   h.clock = {stage_index, stage_step, solver_.clock()};
   h.particle_frames = out_->particle_frames();
   h.bond_frames = out_->bond_frames();
-  if (writer_) {
-    h.run_id = dir_->run_id();
+  if (writer_) h.run_id = dir_->run_id();
+  const auto t0 = std::chrono::steady_clock::now();
+  // Under mpirun both ways are collectives of the group: a failure is every rank's error, and the other ranks
+  // may read the file as soon as this returns (a sweep resumes from it).
+  if (solver_.domain().distributed() && io::parallel_checkpoints()) {
+    // Every rank writes its own rows of the large arrays (parallel HDF5), rank 0 the rest.
+    io::RankRows rows{opt_.group, {}};
+    for (int r = 0; r < solver_.domain().size; ++r)
+      rows.all.push_back(owned_rows(solver_.domain(), model_, r));
+    io::write_checkpoint(checkpoint_file_, h, model_, &rows);
+  } else if (opt_.distributed) {
+    ranks::collective(
+        [&] {
+          if (writer_) io::write_checkpoint(checkpoint_file_, h, model_);
+        },
+        opt_.group);
+  } else {
     io::write_checkpoint(checkpoint_file_, h, model_);
   }
-  // The group's other ranks may read it as soon as this returns (a sweep resumes from it).
-  if (opt_.distributed) (void)ranks::any(false, opt_.group);
+  ++checkpoints_written_;
+  checkpoint_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result_.checkpoint = checkpoint_file_;
 }
 
@@ -686,6 +703,11 @@ nlohmann::json Run::Impl::summary() const {
           {"steps", result_.steps},
           {"time", result_.time},
           {"wall_seconds", elapsed()},
+          {"checkpoints",
+           {{"written", checkpoints_written_},
+            {"seconds", checkpoint_seconds_},
+            {"ranks_writing",
+             solver_.domain().distributed() && io::parallel_checkpoints() ? solver_.domain().size : 1}}},
           {"stages", stages_json_},
           {"monitors", mons},
           {"global",

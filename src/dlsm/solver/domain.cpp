@@ -120,4 +120,14 @@ ParticleRange ghosts_from(const Domain& d, int from, int to) {
   return r.size() > 0 ? r : ParticleRange{};
 }
 
+OwnedRows owned_rows(const Domain& d, const Model& m, int r) {
+  const RankShare& sh = d.shares.at(static_cast<std::size_t>(r));
+  const auto& begin = m.bonds.slabs.begin;
+  OwnedRows rows;
+  rows.particles = sh.owned;
+  rows.bonds = {begin[sh.slab_first], begin[sh.slab_last]};
+  for_each_group(m.joint_groups, [&](const auto& g) { rows.joint.push_back(owned_bonds(g, sh.owned)); });
+  return rows;
+}
+
 }  // namespace dlsm

@@ -76,4 +76,14 @@ std::pair<std::size_t, std::size_t> owned_bonds(const Bonds& b, const ParticleRa
   return {first, std::max(first, first_at(owned.last))};
 }
 
+// The rows of the state arrays that rank r owns and keeps current (what synchronize() gathers from it, and a
+// checkpoint written by every rank writes): its particles, the continuum bonds of its slabs, and each joint
+// group's bonds whose lower particle it owns (JointLaws order). Rows are [first, last).
+struct OwnedRows {
+  ParticleRange particles;
+  std::pair<std::size_t, std::size_t> bonds;
+  std::vector<std::pair<std::size_t, std::size_t>> joint;
+};
+OwnedRows owned_rows(const Domain& d, const Model& m, int r);
+
 }  // namespace dlsm

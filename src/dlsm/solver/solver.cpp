@@ -319,25 +319,32 @@ void Solver::synchronize(Sync what) {
       gather_owned(p.moment_inv.component(c), sizeof(double));
     }
     if (!p.moment_bulk.empty()) gather_owned(p.moment_bulk.data(), 1);
-    // The bonds' states: each rank's own bonds (those of its slabs, whose lower particle it owns).
-    std::vector<std::size_t> bfirst, bcount;
-    for (const auto& sh : domain_.shares) {
-      bfirst.push_back(b.slabs.begin[sh.slab_first]);
-      bcount.push_back(b.slabs.begin[sh.slab_last] - b.slabs.begin[sh.slab_first]);
+    // The bonds' states: each rank's own bonds (owned_rows: those of its slabs, whose lower particle it
+    // owns).
+    std::vector<OwnedRows> rows;
+    for (int r = 0; r < domain_.size; ++r) rows.push_back(owned_rows(domain_, model_, r));
+    const auto blocks = [&](auto range_of) {
+      std::pair<std::vector<std::size_t>, std::vector<std::size_t>> fc;
+      for (const auto& rw : rows) {
+        const auto [lo, hi] = range_of(rw);
+        fc.first.push_back(lo);
+        fc.second.push_back(hi - lo);
+      }
+      return fc;
+    };
+    {
+      const auto [first, count] = blocks([](const OwnedRows& rw) { return rw.bonds; });
+      ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), first, count, group_);
     }
-    ranks::all_gather_blocks(b.state.data(), sizeof(std::uint8_t), bfirst, bcount, group_);
+    std::size_t k = 0;
     for_each_group(model_.joint_groups, [&](auto& g) {
       using State = typename std::decay_t<decltype(g.state)>::value_type;
       // Flags, doubles and fixed-size Eigen vectors (arrays of doubles, no pointers): sent as bytes, like u.
       static_assert(std::is_standard_layout_v<State> || std::is_trivially_destructible_v<State>);
+      const std::size_t group = k++;
       if (g.size() == 0) return;
-      std::vector<std::size_t> gfirst, gcount;
-      for (const auto& sh : domain_.shares) {
-        const auto [lo, hi] = owned_bonds(g, sh.owned);
-        gfirst.push_back(lo);
-        gcount.push_back(hi - lo);
-      }
-      ranks::all_gather_blocks(g.state.data(), sizeof(State), gfirst, gcount, group_);
+      const auto [first, count] = blocks([&](const OwnedRows& rw) { return rw.joint[group]; });
+      ranks::all_gather_blocks(g.state.data(), sizeof(State), first, count, group_);
     });
     synced_whole_ = true;
   }
