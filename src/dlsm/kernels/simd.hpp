@@ -1,7 +1,9 @@
 // Eight-lane double vectors (GCC/Clang vector extensions) and the loads and stores that turn 8 consecutive
 // particles' Vec3 (stride 3, shuffled) or SymField tensors (six component arrays, plain loads) into one
 // vector per component and back. Used by the lane-block kernels, whose particles are 8 consecutive indices
-// (model/bonds.hpp, kBlockLanes). No intrinsics: the same code is correct on any target.
+// (model/bonds.hpp, kBlockLanes). No intrinsics: the same code is correct on any target. On AVX2 the 8-lane
+// type is a pair of 4-lane vectors with the same operators (DLSM_SIMD_HALVES), which GCC compiles far better
+// there than a 64-byte vector type.
 //
 // A per-target header (Highway's convention, kernels/targets.cpp): it has no include guard of its own and is
 // compiled once per dispatched target, in namespace dlsm::HWY_NAMESPACE::simd, inside Highway's target
@@ -31,19 +33,17 @@ namespace dlsm {
 namespace HWY_NAMESPACE {
 namespace simd {
 
-using v8d = double __attribute__((vector_size(64)));
-using v8l = long long __attribute__((vector_size(64)));
 static_assert(kBlockLanes == 8);
 
-DLSM_INLINE v8d load(const double* p) {
-  v8d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+// AVX2 only: the 8 lanes as two explicit 4-lane halves (below). On AVX-512 a vector is one register; on SSE
+// the 64-byte type is generic either way (the halves measured 5-10 % slower there, docs/PERFORMANCE.md).
+#undef DLSM_SIMD_HALVES
+#define DLSM_SIMD_HALVES (HWY_TARGET == HWY_AVX2)
 
-DLSM_INLINE void store(double* p, v8d v) {
-  std::memcpy(p, &v, sizeof v);
-}
+#if !DLSM_SIMD_HALVES
+// The 8 lanes as one vector type: one register on AVX-512.
+using v8d = double __attribute__((vector_size(64)));
+using v8l = long long __attribute__((vector_size(64)));
 
 DLSM_INLINE v8d broadcast(double a) {
   return v8d{a, a, a, a, a, a, a, a};
@@ -68,6 +68,139 @@ DLSM_INLINE v8l lane_mask(unsigned mask) {
 DLSM_INLINE v8d select(v8l m, v8d v) {
   return (v8d)((v8l)v & m);
 }
+#else
+// AVX2: the 8 lanes as two explicit 4-lane halves. GCC's generic lowering of a 64-byte vector type kept
+// most values in memory there (the AVX2 kernel ran 5 times slower than the AVX-512 one); with the halves
+// every operation is two native 4-lane ones. Each lane computes the same IEEE operations in the same order
+// as the 8-lane vectors: the same bits.
+using v4d = double __attribute__((vector_size(32)));
+using v4l = long long __attribute__((vector_size(32)));
+
+struct v8l {
+  v4l lo, hi;
+};
+DLSM_INLINE v8l operator&(v8l a, v8l b) {
+  return {a.lo & b.lo, a.hi & b.hi};
+}
+DLSM_INLINE v8l operator~(v8l a) {
+  return {~a.lo, ~a.hi};
+}
+
+struct v8d;
+// One lane of a v8d as an lvalue (the broken-bond paths add to single lanes).
+struct LaneRef {
+  v8d* v;
+  std::size_t l;
+  inline operator double() const;
+  inline LaneRef& operator=(double a);
+  inline LaneRef& operator+=(double a);
+};
+
+struct v8d {
+  v4d lo, hi;
+  double operator[](std::size_t l) const { return l < 4 ? lo[l] : hi[l - 4]; }
+  LaneRef operator[](std::size_t l) { return {this, l}; }
+  v8d& operator+=(v8d b) {
+    lo += b.lo;
+    hi += b.hi;
+    return *this;
+  }
+};
+LaneRef::operator double() const {
+  return (*static_cast<const v8d*>(v))[l];
+}
+LaneRef& LaneRef::operator=(double a) {
+  if (l < 4)
+    v->lo[l] = a;
+  else
+    v->hi[l - 4] = a;
+  return *this;
+}
+LaneRef& LaneRef::operator+=(double a) {
+  if (l < 4)
+    v->lo[l] += a;
+  else
+    v->hi[l - 4] += a;
+  return *this;
+}
+
+DLSM_INLINE v8d operator+(v8d a, v8d b) {
+  return {a.lo + b.lo, a.hi + b.hi};
+}
+DLSM_INLINE v8d operator-(v8d a, v8d b) {
+  return {a.lo - b.lo, a.hi - b.hi};
+}
+DLSM_INLINE v8d operator*(v8d a, v8d b) {
+  return {a.lo * b.lo, a.hi * b.hi};
+}
+DLSM_INLINE v8d operator*(v8d a, double b) {
+  return {a.lo * b, a.hi * b};
+}
+DLSM_INLINE v8d operator*(double a, v8d b) {
+  return {a * b.lo, a * b.hi};
+}
+DLSM_INLINE v8d operator-(v8d a) {
+  return {-a.lo, -a.hi};
+}
+DLSM_INLINE v8l operator<(v8d a, double b) {
+  return {(v4l)(a.lo < b), (v4l)(a.hi < b)};
+}
+
+DLSM_INLINE v8d broadcast(double a) {
+  return {v4d{a, a, a, a}, v4d{a, a, a, a}};
+}
+
+DLSM_INLINE bool any(v8l m) {
+  const v4l a = m.lo | m.hi;
+  const v4l b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1);
+  return (b[0] | b[1]) != 0;
+}
+
+DLSM_INLINE v8l lane_mask(unsigned mask) {
+  const long long m = mask;
+  const v4l all{m, m, m, m};
+  return {(v4l)((all & v4l{1, 2, 4, 8}) != 0), (v4l)((all & v4l{16, 32, 64, 128}) != 0)};
+}
+
+DLSM_INLINE v8d select(v8l m, v8d v) {
+  return {(v4d)((v4l)v.lo & m.lo), (v4d)((v4l)v.hi & m.hi)};
+}
+
+#endif
+static_assert(sizeof(v8d) == 8 * sizeof(double));
+
+#if !DLSM_SIMD_HALVES
+DLSM_INLINE v8d load(const double* p) {
+  v8d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+DLSM_INLINE void store(double* p, v8d v) {
+  std::memcpy(p, &v, sizeof v);
+}
+#else
+DLSM_INLINE v4d load4(const double* p) {
+  v4d v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+DLSM_INLINE void store4(double* p, v4d v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// Half by half: a memcpy of the whole struct was done in 16-byte pieces, whose stores the next 32-byte
+// loads could not forward from.
+DLSM_INLINE v8d load(const double* p) {
+  return {load4(p), load4(p + 4)};
+}
+
+DLSM_INLINE void store(double* p, v8d v) {
+  store4(p, v.lo);
+  store4(p + 4, v.hi);
+}
+#endif
 
 // Which components of a block's direction are non-zero: bit 0 x, bit 1 y, bit 2 z. Lattice directions
 // have one (face bonds) or two (edge bonds) non-zero components; the block kernels are instantiated per
@@ -132,6 +265,9 @@ struct V3 {
   v8d x, y, z;
 };
 
+#if !DLSM_SIMD_HALVES
+// 8-lane shuffles: native on AVX-512 (vpermt2pd).
+
 // 8 consecutive Vec3 (x0 y0 z0 x1 ... z7) as lanes.
 DLSM_INLINE V3 load3(const double* p) {
   const v8d a = load(p), b = load(p + 8), c = load(p + 16);
@@ -162,6 +298,44 @@ DLSM_INLINE void add3(double* p, const V3& v) {
   store(p + 8, load(p + 8) + b);
   store(p + 16, load(p + 16) + c);
 }
+#else
+// AVX2: the same lanes built from 4-lane halves, whose 2-register shuffles are native (GCC scalarised the
+// 8-lane ones).
+
+struct V3h {
+  v4d x, y, z;
+};
+
+// 4 consecutive Vec3 (x0 y0 z0 x1 ... z3) as 4 lanes.
+DLSM_INLINE V3h load3_half(const double* p) {
+  // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3
+  const v4d a = load4(p), b = load4(p + 4), c = load4(p + 8);
+  return {__builtin_shufflevector(__builtin_shufflevector(a, b, 0, 3, 6, 6), c, 0, 1, 2, 5),
+          __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 4, 7, 7), c, 0, 1, 2, 6),
+          __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 5, 5, 5), c, 0, 1, 4, 7)};
+}
+
+// 8 consecutive Vec3 (x0 y0 z0 x1 ... z7) as lanes, four at a time.
+DLSM_INLINE V3 load3(const double* p) {
+  const V3h lo = load3_half(p), hi = load3_half(p + 12);
+  return {{lo.x, hi.x}, {lo.y, hi.y}, {lo.z, hi.z}};
+}
+
+// p[k] += v for 8 consecutive Vec3, four at a time.
+DLSM_INLINE void add3(double* p, const V3& v) {
+  for (int h = 0; h < 2; ++h) {
+    const v4d x = h == 0 ? v.x.lo : v.x.hi, y = h == 0 ? v.y.lo : v.y.hi, z = h == 0 ? v.z.lo : v.z.hi;
+    // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3 (of the half's 4 Vec3)
+    const v4d a = __builtin_shufflevector(__builtin_shufflevector(x, y, 0, 4, 1, 1), z, 0, 1, 4, 2);
+    const v4d b = __builtin_shufflevector(__builtin_shufflevector(y, z, 1, 5, 2, 2), x, 0, 1, 6, 2);
+    const v4d c = __builtin_shufflevector(__builtin_shufflevector(z, x, 2, 7, 3, 3), y, 0, 1, 7, 2);
+    double* q = p + 12 * h;
+    store4(q, load4(q) + a);
+    store4(q + 4, load4(q + 4) + b);
+    store4(q + 8, load4(q + 8) + c);
+  }
+}
+#endif
 
 struct S6 {
   v8d xx, yy, zz, yz, xz, xy;
