@@ -169,25 +169,34 @@ DLSM_INLINE v8d select(v8l m, v8d v) {
 #endif
 static_assert(sizeof(v8d) == 8 * sizeof(double));
 
-#if !DLSM_SIMD_HALVES
-DLSM_INLINE v8d load(const double* p) {
-  v8d v;
+// A vector from memory and back (no alignment assumed).
+template <class V>
+DLSM_INLINE V load_vector(const double* p) {
+  V v;
   std::memcpy(&v, p, sizeof v);
   return v;
+}
+
+template <class V>
+DLSM_INLINE void store_vector(double* p, V v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+#if !DLSM_SIMD_HALVES
+DLSM_INLINE v8d load(const double* p) {
+  return load_vector<v8d>(p);
 }
 
 DLSM_INLINE void store(double* p, v8d v) {
-  std::memcpy(p, &v, sizeof v);
+  store_vector(p, v);
 }
 #else
 DLSM_INLINE v4d load4(const double* p) {
-  v4d v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
+  return load_vector<v4d>(p);
 }
 
 DLSM_INLINE void store4(double* p, v4d v) {
-  std::memcpy(p, &v, sizeof v);
+  store_vector(p, v);
 }
 
 // Half by half: a memcpy of the whole struct was done in 16-byte pieces, whose stores the next 32-byte
