@@ -1,9 +1,9 @@
 // Eight-lane double vectors (GCC/Clang vector extensions) and the loads and stores that turn 8 consecutive
 // particles' Vec3 (stride 3, shuffled) or SymField tensors (six component arrays, plain loads) into one
 // vector per component and back. Used by the lane-block kernels, whose particles are 8 consecutive indices
-// (model/bonds.hpp, kBlockLanes). No intrinsics: the same code is correct on any target. On AVX2 the 8-lane
-// type is a pair of 4-lane vectors with the same operators (DLSM_SIMD_HALVES), which GCC compiles far better
-// there than a 64-byte vector type.
+// (model/bonds.hpp, kBlockLanes). No intrinsics: the same code is correct on any target. Below AVX-512 the
+// 8-lane type is named halves of native vectors with the same operators (Halves, DLSM_SIMD_HALVES), which
+// GCC compiles far better there than a 64-byte vector type.
 //
 // A per-target header (Highway's convention, kernels/targets.cpp): it has no include guard of its own and is
 // compiled once per dispatched target, in namespace dlsm::HWY_NAMESPACE::simd, inside Highway's target
@@ -22,6 +22,7 @@
 
 #include <cstring>
 #include <type_traits>
+#include <utility>
 
 #include "dlsm/core/types.hpp"
 #include "dlsm/model/bonds.hpp"
@@ -35,10 +36,10 @@ namespace simd {
 
 static_assert(kBlockLanes == 8);
 
-// AVX2 only: the 8 lanes as two explicit 4-lane halves (below). On AVX-512 a vector is one register; on SSE
-// the 64-byte type is generic either way (the halves measured 5-10 % slower there, docs/PERFORMANCE.md).
+// Below AVX-512 the 8 lanes are explicit halves of native vectors (below); on AVX-512 a vector is one
+// register.
 #undef DLSM_SIMD_HALVES
-#define DLSM_SIMD_HALVES (HWY_TARGET == HWY_AVX2)
+#define DLSM_SIMD_HALVES (HWY_TARGET > HWY_AVX3)
 
 #if !DLSM_SIMD_HALVES
 // The 8 lanes as one vector type: one register on AVX-512.
@@ -69,101 +70,189 @@ DLSM_INLINE v8d select(v8l m, v8d v) {
   return (v8d)((v8l)v & m);
 }
 #else
-// AVX2: the 8 lanes as two explicit 4-lane halves. GCC's generic lowering of a 64-byte vector type kept
-// most values in memory there (the AVX2 kernel ran 5 times slower than the AVX-512 one); with the halves
-// every operation is two native 4-lane ones. Each lane computes the same IEEE operations in the same order
-// as the 8-lane vectors: the same bits.
-using v4d = double __attribute__((vector_size(32)));
-using v4l = long long __attribute__((vector_size(32)));
+// Narrower targets: the 8 lanes as two halves, each a native vector (AVX2: 4 lanes) or again two halves
+// (SSE and others: 2 + 2 lanes). GCC's generic lowering of a 64-byte vector type kept most values in memory
+// there (the AVX2 kernel ran 5 times slower than the AVX-512 one); with named halves every operation is a
+// few native ones. Each lane computes the same IEEE operations in the same order as the 8-lane vectors:
+// the same bits.
+#if HWY_TARGET == HWY_AVX2
+using vnd = double __attribute__((vector_size(32)));  // the native vector
+using vnl = long long __attribute__((vector_size(32)));
+#else
+using vnd = double __attribute__((vector_size(16)));
+using vnl = long long __attribute__((vector_size(16)));
+#endif
 
-struct v8l {
-  v4l lo, hi;
-};
-DLSM_INLINE v8l operator&(v8l a, v8l b) {
-  return {a.lo & b.lo, a.hi & b.hi};
-}
-DLSM_INLINE v8l operator~(v8l a) {
-  return {~a.lo, ~a.hi};
-}
+template <class P>
+struct Halves;
+template <class P>
+inline constexpr std::size_t kLanes = sizeof(P) / sizeof(double);
 
-struct v8d;
-// One lane of a v8d as an lvalue (the broken-bond paths add to single lanes).
+// One lane of a vector as an lvalue (the broken-bond paths add to single lanes).
+template <class P>
 struct LaneRef {
-  v8d* v;
+  Halves<P>* v;
   std::size_t l;
-  inline operator double() const;
-  inline LaneRef& operator=(double a);
-  inline LaneRef& operator+=(double a);
+  operator double() const { return std::as_const(*v)[l]; }
+  LaneRef& operator=(double a) {
+    v->update(l, [a](double) { return a; });
+    return *this;
+  }
+  LaneRef& operator+=(double a) {
+    v->update(l, [a](double x) { return x + a; });
+    return *this;
+  }
 };
 
-struct v8d {
-  v4d lo, hi;
-  double operator[](std::size_t l) const { return l < 4 ? lo[l] : hi[l - 4]; }
-  LaneRef operator[](std::size_t l) { return {this, l}; }
-  v8d& operator+=(v8d b) {
+template <class P>
+struct Halves {
+  P lo, hi;
+  static constexpr std::size_t kHalf = kLanes<P>;
+  double operator[](std::size_t l) const {
+    if constexpr (std::is_same_v<P, vnd> || std::is_same_v<P, vnl>)
+      return static_cast<double>(l < kHalf ? lo[l] : hi[l - kHalf]);
+    else
+      return l < kHalf ? lo[l] : hi[l - kHalf];
+  }
+  LaneRef<P> operator[](std::size_t l) { return {this, l}; }
+  template <class F>
+  void update(std::size_t l, F f) {
+    if constexpr (std::is_same_v<P, vnd>) {
+      if (l < kHalf)
+        lo[l] = f(lo[l]);
+      else
+        hi[l - kHalf] = f(hi[l - kHalf]);
+    } else {
+      if (l < kHalf)
+        lo.update(l, f);
+      else
+        hi.update(l - kHalf, f);
+    }
+  }
+  Halves& operator+=(Halves b) {
     lo += b.lo;
     hi += b.hi;
     return *this;
   }
 };
-LaneRef::operator double() const {
-  return (*static_cast<const v8d*>(v))[l];
-}
-LaneRef& LaneRef::operator=(double a) {
-  if (l < 4)
-    v->lo[l] = a;
-  else
-    v->hi[l - 4] = a;
-  return *this;
-}
-LaneRef& LaneRef::operator+=(double a) {
-  if (l < 4)
-    v->lo[l] += a;
-  else
-    v->hi[l - 4] += a;
-  return *this;
-}
 
-DLSM_INLINE v8d operator+(v8d a, v8d b) {
+// Elementwise operators, half by half (native vectors have them built in).
+template <class P>
+DLSM_INLINE Halves<P> operator+(Halves<P> a, Halves<P> b) {
   return {a.lo + b.lo, a.hi + b.hi};
 }
-DLSM_INLINE v8d operator-(v8d a, v8d b) {
+template <class P>
+DLSM_INLINE Halves<P> operator-(Halves<P> a, Halves<P> b) {
   return {a.lo - b.lo, a.hi - b.hi};
 }
-DLSM_INLINE v8d operator*(v8d a, v8d b) {
+template <class P>
+DLSM_INLINE Halves<P> operator*(Halves<P> a, Halves<P> b) {
   return {a.lo * b.lo, a.hi * b.hi};
 }
-DLSM_INLINE v8d operator*(v8d a, double b) {
+template <class P>
+DLSM_INLINE Halves<P> operator*(Halves<P> a, double b) {
   return {a.lo * b, a.hi * b};
 }
-DLSM_INLINE v8d operator*(double a, v8d b) {
+template <class P>
+DLSM_INLINE Halves<P> operator*(double a, Halves<P> b) {
   return {a * b.lo, a * b.hi};
 }
-DLSM_INLINE v8d operator-(v8d a) {
+template <class P>
+DLSM_INLINE Halves<P> operator-(Halves<P> a) {
   return {-a.lo, -a.hi};
 }
+template <class P>
+DLSM_INLINE Halves<P> operator&(Halves<P> a, Halves<P> b) {
+  return {a.lo & b.lo, a.hi & b.hi};
+}
+template <class P>
+DLSM_INLINE Halves<P> operator|(Halves<P> a, Halves<P> b) {
+  return {a.lo | b.lo, a.hi | b.hi};
+}
+template <class P>
+DLSM_INLINE Halves<P> operator~(Halves<P> a) {
+  return {~a.lo, ~a.hi};
+}
+
+// The mask type of a lane vector, and the 8-lane types.
+template <class P>
+struct MaskOf;
+template <>
+struct MaskOf<vnd> {
+  using type = vnl;
+};
+template <class P>
+struct MaskOf<Halves<P> > {
+  using type = Halves<typename MaskOf<P>::type>;
+};
+#if HWY_TARGET == HWY_AVX2
+using v8d = Halves<vnd>;
+#else
+using v8d = Halves<Halves<vnd> >;
+#endif
+using v8l = MaskOf<v8d>::type;
+
+// a < b per lane, as a mask.
+DLSM_INLINE vnl less(vnd a, double b) {
+  return (vnl)(a < b);
+}
+template <class P>
+DLSM_INLINE typename MaskOf<Halves<P> >::type less(Halves<P> a, double b) {
+  return {less(a.lo, b), less(a.hi, b)};
+}
 DLSM_INLINE v8l operator<(v8d a, double b) {
-  return {(v4l)(a.lo < b), (v4l)(a.hi < b)};
+  return less(a, b);
 }
 
+// Every lane a (a native vector plus a scalar broadcasts it).
+template <class P>
+DLSM_INLINE P broadcast_as(double a) {
+  if constexpr (std::is_same_v<P, vnd>)
+    return vnd{} + a;
+  else
+    return {broadcast_as<decltype(P::lo)>(a), broadcast_as<decltype(P::lo)>(a)};
+}
 DLSM_INLINE v8d broadcast(double a) {
-  return {v4d{a, a, a, a}, v4d{a, a, a, a}};
+  return broadcast_as<v8d>(a);
 }
 
+// The lanes of a mask or'ed into one native vector.
+DLSM_INLINE vnl fold(vnl m) {
+  return m;
+}
+template <class P>
+DLSM_INLINE vnl fold(Halves<P> m) {
+  return fold(m.lo) | fold(m.hi);
+}
 DLSM_INLINE bool any(v8l m) {
-  const v4l a = m.lo | m.hi;
-  const v4l b = a | __builtin_shufflevector(a, a, 2, 3, 0, 1);
-  return (b[0] | b[1]) != 0;
+  const vnl a = fold(m);
+  long long r = 0;
+  for (std::size_t l = 0; l < kLanes<vnl>; ++l) r |= a[l];
+  return r != 0;
 }
 
+// Lanes first .. of an 8-bit mask as a comparison-style mask.
+template <class M>
+DLSM_INLINE M lane_mask_from(long long mask, std::size_t first) {
+  if constexpr (std::is_same_v<M, vnl>) {
+    vnl bits{};
+    for (std::size_t l = 0; l < kLanes<vnl>; ++l) bits[l] = 1LL << (first + l);  // constants
+    return (vnl)(((vnl{} + mask) & bits) != 0);
+  } else {
+    using H = decltype(M::lo);
+    return {lane_mask_from<H>(mask, first), lane_mask_from<H>(mask, first + kLanes<H>)};
+  }
+}
 DLSM_INLINE v8l lane_mask(unsigned mask) {
-  const long long m = mask;
-  const v4l all{m, m, m, m};
-  return {(v4l)((all & v4l{1, 2, 4, 8}) != 0), (v4l)((all & v4l{16, 32, 64, 128}) != 0)};
+  return lane_mask_from<v8l>(mask, 0);
 }
 
-DLSM_INLINE v8d select(v8l m, v8d v) {
-  return {(v4d)((v4l)v.lo & m.lo), (v4d)((v4l)v.hi & m.hi)};
+DLSM_INLINE vnd select(vnl m, vnd v) {
+  return (vnd)((vnl)v & m);
+}
+template <class P, class M>
+DLSM_INLINE Halves<P> select(Halves<M> m, Halves<P> v) {
+  return {select(m.lo, v.lo), select(m.hi, v.hi)};
 }
 
 #endif
@@ -191,23 +280,29 @@ DLSM_INLINE void store(double* p, v8d v) {
   store_vector(p, v);
 }
 #else
-DLSM_INLINE v4d load4(const double* p) {
-  return load_vector<v4d>(p);
-}
-
-DLSM_INLINE void store4(double* p, v4d v) {
-  store_vector(p, v);
-}
-
 // Half by half: a memcpy of the whole struct was done in 16-byte pieces, whose stores the next 32-byte
 // loads could not forward from.
-DLSM_INLINE v8d load(const double* p) {
-  return {load4(p), load4(p + 4)};
+template <class P>
+DLSM_INLINE P load_as(const double* p) {
+  if constexpr (std::is_same_v<P, vnd>)
+    return load_vector<vnd>(p);
+  else
+    return {load_as<decltype(P::lo)>(p), load_as<decltype(P::lo)>(p + P::kHalf)};
 }
-
+template <class P>
+DLSM_INLINE void store_as(double* p, P v) {
+  if constexpr (std::is_same_v<P, vnd>) {
+    store_vector(p, v);
+  } else {
+    store_as(p, v.lo);
+    store_as(p + P::kHalf, v.hi);
+  }
+}
+DLSM_INLINE v8d load(const double* p) {
+  return load_as<v8d>(p);
+}
 DLSM_INLINE void store(double* p, v8d v) {
-  store4(p, v.lo);
-  store4(p + 4, v.hi);
+  store_as(p, v);
 }
 #endif
 
@@ -308,41 +403,72 @@ DLSM_INLINE void add3(double* p, const V3& v) {
   store(p + 16, load(p + 16) + c);
 }
 #else
-// AVX2: the same lanes built from 4-lane halves, whose 2-register shuffles are native (GCC scalarised the
-// 8-lane ones).
-
-struct V3h {
-  v4d x, y, z;
+// Narrower targets: the same lanes gathered and scattered native vector by native vector, with its
+// two-vector shuffles (GCC scalarised the 8-lane ones).
+template <class P>
+struct Lanes3 {
+  P x, y, z;
 };
-
-// 4 consecutive Vec3 (x0 y0 z0 x1 ... z3) as 4 lanes.
-DLSM_INLINE V3h load3_half(const double* p) {
-  // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3
-  const v4d a = load4(p), b = load4(p + 4), c = load4(p + 8);
+#if HWY_TARGET == HWY_AVX2
+// 4 Vec3 (a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3) as 4 lanes, and back.
+DLSM_INLINE Lanes3<vnd> gather3(vnd a, vnd b, vnd c) {
   return {__builtin_shufflevector(__builtin_shufflevector(a, b, 0, 3, 6, 6), c, 0, 1, 2, 5),
           __builtin_shufflevector(__builtin_shufflevector(a, b, 1, 4, 7, 7), c, 0, 1, 2, 6),
           __builtin_shufflevector(__builtin_shufflevector(a, b, 2, 5, 5, 5), c, 0, 1, 4, 7)};
 }
+DLSM_INLINE Lanes3<vnd> scatter3(vnd x, vnd y, vnd z) {
+  return {__builtin_shufflevector(__builtin_shufflevector(x, y, 0, 4, 1, 1), z, 0, 1, 4, 2),
+          __builtin_shufflevector(__builtin_shufflevector(y, z, 1, 5, 2, 2), x, 0, 1, 6, 2),
+          __builtin_shufflevector(__builtin_shufflevector(z, x, 2, 7, 3, 3), y, 0, 1, 7, 2)};
+}
+#else
+// 2 Vec3 (a = x0 y0, b = z0 x1, c = y1 z1) as 2 lanes, and back.
+DLSM_INLINE Lanes3<vnd> gather3(vnd a, vnd b, vnd c) {
+  return {__builtin_shufflevector(a, b, 0, 3), __builtin_shufflevector(a, c, 1, 2),
+          __builtin_shufflevector(b, c, 0, 3)};
+}
+DLSM_INLINE Lanes3<vnd> scatter3(vnd x, vnd y, vnd z) {
+  return {__builtin_shufflevector(x, y, 0, 2), __builtin_shufflevector(z, x, 0, 3),
+          __builtin_shufflevector(y, z, 1, 3)};
+}
+#endif
 
-// 8 consecutive Vec3 (x0 y0 z0 x1 ... z7) as lanes, four at a time.
-DLSM_INLINE V3 load3(const double* p) {
-  const V3h lo = load3_half(p), hi = load3_half(p + 12);
-  return {{lo.x, hi.x}, {lo.y, hi.y}, {lo.z, hi.z}};
+// kLanes<P> consecutive Vec3 as lanes.
+template <class P>
+DLSM_INLINE Lanes3<P> load3_as(const double* p) {
+  if constexpr (std::is_same_v<P, vnd>) {
+    return gather3(load_vector<vnd>(p), load_vector<vnd>(p + kLanes<vnd>),
+                   load_vector<vnd>(p + 2 * kLanes<vnd>));
+  } else {
+    using H = decltype(P::lo);
+    const Lanes3<H> lo = load3_as<H>(p), hi = load3_as<H>(p + 3 * P::kHalf);
+    return {{lo.x, hi.x}, {lo.y, hi.y}, {lo.z, hi.z}};
+  }
+}
+// p[k] += (x, y, z)[k] for kLanes<P> consecutive Vec3.
+template <class P>
+DLSM_INLINE void add3_as(double* p, P x, P y, P z) {
+  if constexpr (std::is_same_v<P, vnd>) {
+    const Lanes3<vnd> m = scatter3(x, y, z);
+    constexpr std::size_t n = kLanes<vnd>;
+    store_vector(p, load_vector<vnd>(p) + m.x);
+    store_vector(p + n, load_vector<vnd>(p + n) + m.y);
+    store_vector(p + 2 * n, load_vector<vnd>(p + 2 * n) + m.z);
+  } else {
+    add3_as(p, x.lo, y.lo, z.lo);
+    add3_as(p + 3 * P::kHalf, x.hi, y.hi, z.hi);
+  }
 }
 
-// p[k] += v for 8 consecutive Vec3, four at a time.
+// 8 consecutive Vec3 (x0 y0 z0 x1 ... z7) as lanes.
+DLSM_INLINE V3 load3(const double* p) {
+  const Lanes3<v8d> v = load3_as<v8d>(p);
+  return {v.x, v.y, v.z};
+}
+
+// p[k] += v for 8 consecutive Vec3.
 DLSM_INLINE void add3(double* p, const V3& v) {
-  for (int h = 0; h < 2; ++h) {
-    const v4d x = h == 0 ? v.x.lo : v.x.hi, y = h == 0 ? v.y.lo : v.y.hi, z = h == 0 ? v.z.lo : v.z.hi;
-    // a = x0 y0 z0 x1, b = y1 z1 x2 y2, c = z2 x3 y3 z3 (of the half's 4 Vec3)
-    const v4d a = __builtin_shufflevector(__builtin_shufflevector(x, y, 0, 4, 1, 1), z, 0, 1, 4, 2);
-    const v4d b = __builtin_shufflevector(__builtin_shufflevector(y, z, 1, 5, 2, 2), x, 0, 1, 6, 2);
-    const v4d c = __builtin_shufflevector(__builtin_shufflevector(z, x, 2, 7, 3, 3), y, 0, 1, 7, 2);
-    double* q = p + 12 * h;
-    store4(q, load4(q) + a);
-    store4(q + 4, load4(q + 4) + b);
-    store4(q + 8, load4(q + 8) + c);
-  }
+  add3_as(p, v.x, v.y, v.z);
 }
 #endif
 
