@@ -292,9 +292,13 @@ std::uint64_t digest(const std::vector<Dataset>& sets) {
 // sequence (digest()), which one thread of one rank must do.
 inline constexpr std::size_t kHashBlock = std::size_t{1} << 16;
 
+// The number of values a dataset holds (0 for a pre-strain never applied, whatever d.size says).
+std::size_t value_count(const Dataset& d) {
+  return std::visit([](const auto& v) { return v.size(); }, d.values);
+}
+
 std::size_t block_count(const Dataset& d) {
-  const std::size_t n = std::visit([](const auto& v) { return v.size(); }, d.values);
-  return (n + kHashBlock - 1) / kHashBlock;
+  return (value_count(d) + kHashBlock - 1) / kHashBlock;
 }
 
 // The hashes of blocks [b0, b1) of d into out[b0, b1).
@@ -319,7 +323,7 @@ std::uint64_t block_digest(const std::vector<Dataset>& sets,
                            const std::vector<std::vector<std::uint64_t>>& blocks) {
   Digest h;
   for (std::size_t k = 0; k < sets.size(); ++k) {
-    const std::uint64_t n = std::visit([](const auto& v) { return v.size(); }, sets[k].values);
+    const std::uint64_t n = value_count(sets[k]);
     h.add(&n, sizeof n);
     h.add(blocks[k]);
   }
@@ -567,8 +571,7 @@ void write_whole(Writer& w, const CheckpointHeader& h, const Model& m, const std
 // Written row by row by every rank: a dataset of rows that the model fills (not an in-situ pre-strain never
 // applied, which is empty).
 bool by_rows(const Dataset& d) {
-  return d.rows != Dataset::kNoRows && d.size > 0 &&
-         std::visit([&](const auto& v) { return v.size() == d.size; }, d.values);
+  return d.rows != Dataset::kNoRows && d.size > 0 && value_count(d) == d.size;
 }
 
 // The rows of dataset d (Dataset::rows) that `mine` holds.
@@ -732,7 +735,7 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& file) {
   Reader r(file.string());
   CheckpointHeader h;
   h.version = r.attribute<int>("format_version");
-  if (h.version != kCheckpointVersion && h.version != 3)
+  if (h.version != kCheckpointVersion && h.version != kSequentialChecksumVersion)
     r.corrupt(
         fmt::format("format version {} (this dlsm reads versions 3 and {})", h.version, kCheckpointVersion));
   h.case_text = r.text("case_text");
@@ -781,7 +784,9 @@ void read_checkpoint_state(const std::filesystem::path& file, Model& m) {
         },
         d.values);
   }
-  const std::uint64_t data = header.version == 3 ? digest(sets) : block_digest(sets, all_block_hashes(sets));
+  const std::uint64_t data = header.version == kSequentialChecksumVersion
+                                 ? digest(sets)
+                                 : block_digest(sets, all_block_hashes(sets));
   if (checksum(header, data) != r.attribute<std::uint64_t>("checksum"))
     r.corrupt("checksum mismatch (the file was modified or damaged)");
   scatter(sets, m, [&](const std::string& why) { r.corrupt(why); });

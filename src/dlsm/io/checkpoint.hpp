@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ namespace dlsm::io {
 // State member; 4: the datasets' checksum from hashes of blocks of values (computed in parallel by threads
 // and ranks). Versions 3 and 4 are read.
 inline constexpr int kCheckpointVersion = 4;
+inline constexpr int kSequentialChecksumVersion = 3;  // the older version still read
 
 struct SeriesEntry {
   double time;
@@ -48,11 +50,11 @@ struct CheckpointHeader {
 // write its rows of one checkpoint (write_checkpoint with RankRows).
 bool parallel_checkpoints();
 
-// A checkpoint written by every rank of a group: every rank's rows of the state arrays (owned_rows), in rank
-// order.
+// A checkpoint written by every rank of a group: every rank's rows of the state arrays (Domain::rows), in
+// rank order.
 struct RankRows {
   ranks::Group group;
-  std::vector<OwnedRows> all;
+  std::span<const OwnedRows> all;
 };
 
 // Writes `file` atomically (core/atomic_file.hpp). Throws RuntimeError on any failure (the previous

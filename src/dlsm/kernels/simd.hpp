@@ -108,12 +108,7 @@ template <class P>
 struct Halves {
   P lo, hi;
   static constexpr std::size_t kHalf = kLanes<P>;
-  double operator[](std::size_t l) const {
-    if constexpr (std::is_same_v<P, vnd> || std::is_same_v<P, vnl>)
-      return static_cast<double>(l < kHalf ? lo[l] : hi[l - kHalf]);
-    else
-      return l < kHalf ? lo[l] : hi[l - kHalf];
-  }
+  double operator[](std::size_t l) const { return l < kHalf ? lo[l] : hi[l - kHalf]; }
   LaneRef<P> operator[](std::size_t l) { return {this, l}; }
   template <class F>
   void update(std::size_t l, F f) {
@@ -164,10 +159,6 @@ DLSM_INLINE Halves<P> operator-(Halves<P> a) {
 template <class P>
 DLSM_INLINE Halves<P> operator&(Halves<P> a, Halves<P> b) {
   return {a.lo & b.lo, a.hi & b.hi};
-}
-template <class P>
-DLSM_INLINE Halves<P> operator|(Halves<P> a, Halves<P> b) {
-  return {a.lo | b.lo, a.hi | b.hi};
 }
 template <class P>
 DLSM_INLINE Halves<P> operator~(Halves<P> a) {

@@ -177,6 +177,10 @@ class Run::Impl {
   nlohmann::json summary() const;
   nlohmann::json contacts_json() const;
   nlohmann::json ranks_json() const;
+  // How many ranks write each checkpoint: all of a distributed run's with parallel HDF5, else one.
+  int checkpoint_writers() const {
+    return solver_.domain().distributed() && io::parallel_checkpoints() ? solver_.domain().size : 1;
+  }
   nlohmann::json crack_tensors_json() const;
   void progress(std::size_t si, long long k, long long planned, double ratio, bool done);
 
@@ -297,11 +301,9 @@ void Run::Impl::checkpoint(int stage_index, long long stage_step) {
   const auto t0 = std::chrono::steady_clock::now();
   // Under mpirun both ways are collectives of the group: a failure is every rank's error, and the other ranks
   // may read the file as soon as this returns (a sweep resumes from it).
-  if (solver_.domain().distributed() && io::parallel_checkpoints()) {
+  if (checkpoint_writers() > 1) {
     // Every rank writes its own rows of the large arrays (parallel HDF5), rank 0 the rest.
-    io::RankRows rows{opt_.group, {}};
-    for (int r = 0; r < solver_.domain().size; ++r)
-      rows.all.push_back(owned_rows(solver_.domain(), model_, r));
+    const io::RankRows rows{opt_.group, solver_.domain().rows};
     io::write_checkpoint(checkpoint_file_, h, model_, &rows);
   } else if (opt_.distributed) {
     ranks::collective(
@@ -706,8 +708,7 @@ nlohmann::json Run::Impl::summary() const {
           {"checkpoints",
            {{"written", checkpoints_written_},
             {"seconds", checkpoint_seconds_},
-            {"ranks_writing",
-             solver_.domain().distributed() && io::parallel_checkpoints() ? solver_.domain().size : 1}}},
+            {"ranks_writing", checkpoint_writers()}}},
           {"stages", stages_json_},
           {"monitors", mons},
           {"global",

@@ -107,6 +107,10 @@ Domain decompose(const Model& m, int rank, int size) {
     widen(s.read, s.owned);
     d.owned_first.push_back(s.owned.first);
     d.owned_count.push_back(s.owned.size());
+    OwnedRows& rows = d.rows.emplace_back();
+    rows.particles = s.owned;
+    rows.bonds = {sl.begin[s.slab_first], sl.begin[s.slab_last]};
+    for_each_group(m.joint_groups, [&](const auto& g) { rows.joint.push_back(owned_bonds(g, s.owned)); });
     d.shares.push_back(std::move(s));
   }
   return d;
@@ -118,16 +122,6 @@ ParticleRange ghosts_from(const Domain& d, int from, int to) {
   const RankShare& dst = d.shares[static_cast<std::size_t>(to)];
   const ParticleRange r{std::max(own.first, dst.read.first), std::min(own.last, dst.read.last)};
   return r.size() > 0 ? r : ParticleRange{};
-}
-
-OwnedRows owned_rows(const Domain& d, const Model& m, int r) {
-  const RankShare& sh = d.shares.at(static_cast<std::size_t>(r));
-  const auto& begin = m.bonds.slabs.begin;
-  OwnedRows rows;
-  rows.particles = sh.owned;
-  rows.bonds = {begin[sh.slab_first], begin[sh.slab_last]};
-  for_each_group(m.joint_groups, [&](const auto& g) { rows.joint.push_back(owned_bonds(g, sh.owned)); });
-  return rows;
 }
 
 }  // namespace dlsm

@@ -25,6 +25,15 @@ struct ParticleRange {
   bool contains(std::size_t i) const { return i >= first && i < last; }
 };
 
+// The rows of the state arrays that a rank owns and keeps current (what synchronize() gathers from it, and a
+// checkpoint written by every rank writes): its particles, the continuum bonds of its slabs, and each joint
+// group's bonds whose lower particle it owns (JointLaws order). Rows are [first, last).
+struct OwnedRows {
+  ParticleRange particles;
+  std::pair<std::size_t, std::size_t> bonds;
+  std::vector<std::pair<std::size_t, std::size_t>> joint;
+};
+
 // What one rank does in a distributed step.
 struct RankShare {
   ParticleRange owned;         // the particles it integrates
@@ -41,6 +50,7 @@ struct Domain {
   std::vector<RankShare> shares;  // every rank's, so that each knows what the others need
   // Every rank's owned particles as the blocks of an all-gather (first index, count), in rank order.
   std::vector<std::size_t> owned_first, owned_count;
+  std::vector<OwnedRows> rows;  // every rank's, in rank order (fixed by the decomposition)
   const RankShare& mine() const { return shares[static_cast<std::size_t>(rank)]; }
   bool distributed() const { return size > 1; }
 };
@@ -75,15 +85,5 @@ std::pair<std::size_t, std::size_t> owned_bonds(const Bonds& b, const ParticleRa
   const std::size_t first = first_at(owned.first);
   return {first, std::max(first, first_at(owned.last))};
 }
-
-// The rows of the state arrays that rank r owns and keeps current (what synchronize() gathers from it, and a
-// checkpoint written by every rank writes): its particles, the continuum bonds of its slabs, and each joint
-// group's bonds whose lower particle it owns (JointLaws order). Rows are [first, last).
-struct OwnedRows {
-  ParticleRange particles;
-  std::pair<std::size_t, std::size_t> bonds;
-  std::vector<std::pair<std::size_t, std::size_t>> joint;
-};
-OwnedRows owned_rows(const Domain& d, const Model& m, int r);
 
 }  // namespace dlsm

@@ -319,13 +319,11 @@ void Solver::synchronize(Sync what) {
       gather_owned(p.moment_inv.component(c), sizeof(double));
     }
     if (!p.moment_bulk.empty()) gather_owned(p.moment_bulk.data(), 1);
-    // The bonds' states: each rank's own bonds (owned_rows: those of its slabs, whose lower particle it
+    // The bonds' states: each rank's own bonds (Domain::rows: those of its slabs, whose lower particle it
     // owns).
-    std::vector<OwnedRows> rows;
-    for (int r = 0; r < domain_.size; ++r) rows.push_back(owned_rows(domain_, model_, r));
     const auto blocks = [&](auto range_of) {
       std::pair<std::vector<std::size_t>, std::vector<std::size_t>> fc;
-      for (const auto& rw : rows) {
+      for (const auto& rw : domain_.rows) {
         const auto [lo, hi] = range_of(rw);
         fc.first.push_back(lo);
         fc.second.push_back(hi - lo);
