@@ -69,8 +69,11 @@ double equivalent_modulus(double E, double kn, double ks, double s, double beta_
 //  - a joint bond replaces the rock spring across one particle gap d, so each joint plane adds its own
 //    error: at beta = 0 it removes d/E of rock compliance (the closed form is then missed by +17 % at
 //    s = 0.5 m, +7.7 % at d = 0.05 m), a joint parallel to the load softens the cube like a partial free
-//    surface (-5.5 % at beta = 90), and at beta = 60 the cube is 6 % too soft at d = 0.1 and 0.05 m alike
-//    (not explained yet). The 3 % of the issue is not reached; what is asserted is what the lattice must
+//    surface (-5.5 % at beta = 90); the example removes the rock's rotation from the joint bonds
+//    (solver.joint_rotation = "removed"): with the paper's whole relative displacement the free cube's
+//    blocks turn to relieve the inclined joints' shear springs and beta = 30-60 come out about 8 % soft at
+//    any particle size. The 3 % of the issue is reached at beta = 60 only (at 30 the beta = 0 error of the
+//    normal part remains, +7 %). What is asserted is what the lattice must
 //    satisfy:
 //    (1) at beta = 0 the lattice's own closed form, 1/E_0 = 1/E_i + (1/kn - d/E_i)/s (the column of n - 1
 //        gaps of which (L - d)/s are joints), to the issue's 3 %;
@@ -78,7 +81,9 @@ double equivalent_modulus(double E, double kn, double ks, double s, double beta_
 //        at s = 0.5 m (twice the planes) is twice that at s = 1 m, to 10 % (the excess is 3 to 15 % of the
 //        compliance, so the relaxation to until_ratio = 1e-6 enters it tenfold, and the mean number of planes
 //        a vertical line crosses differs from (L - d) cos(beta)/s by up to 1.7 % at beta = 30, computed from
-//        the lattice's positions).
+//        the lattice's positions);
+//    (3) at beta = 60 (shear-dominated, where the rotation mattered) the closed form itself to the issue's
+//        3 % at both spacings (-2.1 % and -1.2 % measured).
 TEST(ExampleRockMass, ModulusAgainstTheEquivalentContinuum) {
   const Measured intact = run_cube("--set 'joints=[]'", "intact");
   std::printf("rock mass intact: E %.6g Pa, input %.6g Pa, error %+.4f, %d steps, %.1f s\n", intact.modulus,
@@ -104,6 +109,9 @@ TEST(ExampleRockMass, ModulusAgainstTheEquivalentContinuum) {
         std::printf("rock mass s = %.2f m, beta = 0: lattice form %.6g Pa, error %+.4f\n", s, gaps,
                     m.modulus / gaps - 1);
         EXPECT_NEAR(m.modulus / gaps, 1.0, 0.03) << "s = " << s;  // (1)
+      }
+      if (beta == 60.0) {
+        EXPECT_NEAR(m.modulus / lattice_ref, 1.0, 0.03) << "s = " << s;  // (3)
       }
     }
     std::printf("rock mass beta = %2.0f: excess compliance per plane, s = 0.5 / s = 1: %.4f\n", beta,

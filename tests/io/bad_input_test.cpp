@@ -255,6 +255,17 @@ const std::vector<Probe>& probes() {
             V + "\n[solver]\nkinematics = \"larg\"\n",
             "",
             {"solver.kinematics", "one of \"small\", \"large\"", "did you mean \"large\""}},
+      Probe{"joint_rotation_misspelt",
+            V + "\n[solver]\njoint_rotation = \"remove\"\n",
+            "",
+            {"solver.joint_rotation", "one of \"kept\", \"removed\"", "did you mean \"removed\""}},
+      Probe{"joint_rotation_removed_with_initial_stress",
+            replace(V, "steps = 10\n",
+                    "steps = 10\ninitial_stress = { stress = [-1e6, -1e6, -1e6, 0, 0, 0] }\n") +
+                "\n[solver]\njoint_rotation = \"removed\"\n",
+            "",
+            {"solver.joint_rotation = \"removed\" with stages.0.initial_stress",
+             "expected solver.joint_rotation = \"kept\""}},
       Probe{"collinear_polygon",
             V + "\n[[joints]]\nname = \"j1\"\nkn = 1e8\nks = 1e8\nfriction = 30.0\n"
                 "polygon = { vertices = [[0.5, 0.5, 2.0], [1.5, 1.5, 2.0], [2.5, 2.5, 2.0]] }\n",

@@ -59,6 +59,28 @@ TEST(MpiRun, JointedSlopeWithFractureIsBitwiseTheSerialRunOnOneToFourRanks) {
 }
 
 // Every dataset of an HDF5 file as its raw values (in its own type), by name.
+// The joint bonds that take the rock's rotation out (solver.joint_rotation = "removed") need the couples of
+// their particles' rotations from the ranks that own them (Solver::exchange_joint_couples): the same slope,
+// fracturing, bitwise the serial run on 3 ranks and on 2 ranks x 2 threads.
+TEST(MpiRun, JointRotationRemovedIsBitwiseTheSerialRun) {
+  const std::string slope = kSlope + " --set 'solver.joint_rotation=\"removed\"'";
+  const auto serial = temp_dir("mpirun_rotation_serial");
+  const auto a = run_dlsm("run " + slope + " --threads 1 -q --out '" + serial.string() + "'", serial / "log");
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_GT(read_csv(serial / "broken_bonds.csv").rows(), 1000u);
+  for (const auto& [ranks, threads] : {std::pair{3, 1}, {2, 2}}) {
+    const auto dir = temp_dir("mpirun_rotation_" + std::to_string(ranks) + "x" + std::to_string(threads));
+    const auto b = mpirun(
+        ranks, "run " + slope + " --threads " + std::to_string(threads) + " -q --out '" + dir.string() + "'",
+        dir / "log");
+    ASSERT_EQ(b.exit_code, 0) << b.output;
+    SCOPED_TRACE(std::to_string(ranks) + " ranks x " + std::to_string(threads) + " threads");
+    expect_same_run(serial, dir);
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::remove_all(serial);
+}
+
 std::map<std::string, std::vector<unsigned char>> datasets_of(const std::filesystem::path& file) {
   std::map<std::string, std::vector<unsigned char>> out;
   const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);

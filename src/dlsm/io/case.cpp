@@ -569,6 +569,8 @@ void read_solver(TableReader& root, CaseSpec& c) {
     const ChoiceParam& kin = SolverParams::kinematics_choice();
     const std::string kinematics = s->choice(kin.key, kin.names(), kin.default_name());
     c.kinematics = static_cast<Kinematics>(*kin.find(kinematics));
+    const ChoiceParam& jr = SolverParams::joint_rotation_choice();
+    c.joint_rotation = static_cast<JointRotation>(*jr.find(s->choice(jr.key, jr.names(), jr.default_name())));
     const Check normal_positive{
         [](double x) { return x >= std::numeric_limits<double>::min() && std::isfinite(x); },
         "a positive normal floating-point number"};
@@ -908,6 +910,15 @@ CaseSpec parse_case(toml::table input, const std::filesystem::path& base_dir) {
   read_output(root, c, body_names);
   read_stages(root, c, material_index, body_names);
   root.finish();
+  if (c.joint_rotation == JointRotation::kRemoved && c.kinematics == Kinematics::kSmall)
+    for (std::size_t k = 0; k < c.stages.size(); ++k)
+      if (c.stages[k].initial_stress)
+        throw InputError(
+            fmt::format("solver.joint_rotation = \"removed\" with stages.{}.initial_stress: expected "
+                        "solver.joint_rotation = "
+                        "\"kept\" (the pre-loaded joint bonds' couples on their particles' rotations are not "
+                        "balanced yet)",
+                        k));
   check_memory(c);
   return c;
 }

@@ -96,8 +96,9 @@ struct CaseSpec {
   std::uint64_t seed = 0;  // of the stochastic fracture sets
   CaseDfn dfn;             // the fractures of the joints with a `dfn` geometry, generated from `seed`
   double safety_factor = 0.5;
-  Kinematics kinematics = Kinematics::kSmall;  // solver.kinematics
-  std::optional<ContactParams> contact;        // [contact]: new contacts (issue 15), none without the table
+  Kinematics kinematics = Kinematics::kSmall;           // solver.kinematics
+  JointRotation joint_rotation = JointRotation::kKept;  // solver.joint_rotation
+  std::optional<ContactParams> contact;  // [contact]: new contacts (issue 15), none without the table
   std::optional<double> time_step;
   std::vector<StageSpec> stages;
   OutputSpec output;

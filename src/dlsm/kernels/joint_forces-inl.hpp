@@ -31,6 +31,8 @@ void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& eve
   std::vector<std::vector<JointEvent>> found(static_cast<std::size_t>(nthreads));
   const auto& sl = g.slabs;
   const auto& laws = g.laws;
+  // The couples of the rotations the joint bonds take out (model/joint_rotation.hpp), when they do.
+  Vec3* couple = p.joint_rotation.empty() ? nullptr : p.joint_couple.data();
 #pragma omp parallel if (g.size() > kParallelMin)
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
@@ -45,6 +47,12 @@ void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& eve
           g.state[e] = r.state;
           p.f[i] += r.force;
           p.f[j] -= r.force;
+          if (couple) {
+            const double at = g.crossing.empty() ? 0.5 : g.crossing[e];
+            const Vec3 m = r.force.cross(p.x0[j] - p.x0[i]);
+            couple[i] += at * m;
+            couple[j] += (1.0 - at) * m;
+          }
           if (magnitude) {
             const double m = r.force.norm();
             (*magnitude)[i] += m;

@@ -15,6 +15,7 @@
 #include "dlsm/model/bonds.hpp"
 #include "dlsm/model/contacts.hpp"
 #include "dlsm/model/joint_bonds.hpp"
+#include "dlsm/model/joint_rotation.hpp"
 #include "dlsm/model/particles.hpp"
 
 namespace dlsm {
@@ -86,6 +87,9 @@ struct Model {
   std::vector<Joint> joints;
   JointGroups joint_groups;  // the joint bonds, one group per joint law
   Contacts contacts;         // new contacts (issue 15; off unless the case has a [contact] table)
+  // The particles whose local rotation the joint bonds take out, and their continuum bonds (empty unless
+  // the solver removes it: small kinematics, solver.joint_rotation = "removed"; model/joint_rotation.hpp).
+  RotationStencil rotation_stencil;
 
   // Rebuilds the joint laws from Model::joints[k].params (after a stage changes them).
   void update_joint_laws();

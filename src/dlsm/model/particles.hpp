@@ -44,6 +44,13 @@ struct Particles {
   // bonds turn with (both empty in a model without joint bonds).
   std::vector<std::uint32_t> block_of;
   std::vector<Eigen::Quaterniond> block_rotation;
+  // Small kinematics with joint bonds (solver.joint_rotation = "removed"; empty otherwise): the small
+  // rotation vector of each particle that a joint bond joins (zero for the others), which the joint bonds
+  // take out of their relative displacement (model/joint_rotation.hpp). Recomputed from u with the strain.
+  std::vector<Vec3> joint_rotation;
+  // With joint_rotation: dE/dw of each of those particles, the couple its joint bonds exert on its rotation
+  // (set by the joint force sweep; model/joint_rotation.hpp).
+  std::vector<Vec3> joint_couple;
   Index n_owned = 0;
 
   Index size() const { return static_cast<Index>(x0.size()); }

@@ -36,6 +36,7 @@ BondFrame bond_frame(Model& m, bool all_continuum) {
     f.joint.push_back(jt);
   };
   compute_strain(m.particles, m.bonds);
+  compute_joint_rotations(m.particles, m.bonds, m.rotation_stencil, 0, m.particles.size());
   // Normal and shear parts along the bond's direction: the reference one in small kinematics, the current
   // bond (continuum) or the rotated joint normal (joint) in large.
   with_continuum_laws(m, [&](const auto& laws) {

@@ -47,6 +47,9 @@ std::string case_file_reference() {
   s += fmt::format("`{}`: {}\n\n", SolverParams::kinematics_choice().key,
                    SolverParams::kinematics_choice().doc);
   s += markdown_table(SolverParams::kinematics_choice()) + "\n";
+  s += fmt::format("`{}`: {}\n\n", SolverParams::joint_rotation_choice().key,
+                   SolverParams::joint_rotation_choice().doc);
+  s += markdown_table(SolverParams::joint_rotation_choice()) + "\n";
   s += "### `[contact]`: new contacts (needs `solver.kinematics = \"large\"`)\n\n"
        "With this table, particles not joined by an active bond push each other apart when closer than the "
        "contact distance (linear normal spring, compression only) and resist sliding by Coulomb friction "

@@ -231,7 +231,7 @@ Run::Impl::Impl(CaseSpec case_spec, RunOptions options)
       resume_(opt_.resume ? std::optional(io::read_checkpoint_header(*opt_.resume)) : std::nullopt),
       model_(build_case_model(c_)),
       ts_(choose_time_step(model_, c_)),
-      solver_(model_, ts_.dt, c_.kinematics) {
+      solver_(model_, ts_.dt, c_.kinematics, c_.joint_rotation) {
   if (opt_.distributed) solver_.distribute(opt_.group);
   // Every selection is resolved before anything is written, so bad input stops the run cleanly.
   validate_selections(model_, c_);

@@ -25,4 +25,21 @@ const ChoiceParam& SolverParams::kinematics_choice() {
   return choice;
 }
 
+const ChoiceParam& SolverParams::joint_rotation_choice() {
+  static const ChoiceParam choice{
+      "joint_rotation",
+      "what a joint bond's springs act on in small kinematics",
+      {{"kept",
+        "the whole relative displacement u_j - u_i (the paper's Eq. 29): a rotation w of the blocks loads "
+        "the joint bonds by w x (x_j - x_i), and a free body's blocks turn to relieve them (an inclined "
+        "joint is then about 0.6 times as stiff in shear as its ks, at any particle size)"},
+       {"removed",
+        "the jump across the joint: u_j - u_i with the rotation of the rock on either side taken out (each "
+        "particle's local rotation, the skew part of its strain cluster's displacement gradient, and the "
+        "joint bonds' reactions on those clusters), so that a rotation of the rock loads no joint bond, as "
+        "in large kinematics. Experimental: not yet with an initial stress or a distributed run checked "
+        "against every example (docs/VERIFICATION.md \"Rock mass\")"}}};
+  return choice;
+}
+
 }  // namespace dlsm

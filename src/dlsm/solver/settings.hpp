@@ -14,15 +14,23 @@ namespace dlsm {
 // any rigid motion of any size gives no force).
 enum class Kinematics : std::uint8_t { kSmall = 0, kLarge = 1 };
 
+// What a joint bond's springs act on in small kinematics (solver.joint_rotation): the relative displacement
+// with the rock's local rotation on either side removed (model/joint_rotation.hpp), or all of it (the paper's
+// Eq. 29, which a rigid rotation loads).
+enum class JointRotation : std::uint8_t { kKept = 0, kRemoved = 1 };
+
 // The [solver] keys that are the solver's own, declared once: the case reader and the generated docs
 // (docs/CASE_FILE.md) read them from here.
 struct SolverParams {
   double safety_factor = 0.5;
   Kinematics kinematics = Kinematics::kSmall;
+  JointRotation joint_rotation = JointRotation::kKept;
   // The numeric keys (safety_factor).
   static const ParamTable<SolverParams>& params();
   // solver.kinematics: its values in Kinematics order (the first is the default).
   static const ChoiceParam& kinematics_choice();
+  // solver.joint_rotation: its values in JointRotation order (the first is the default).
+  static const ChoiceParam& joint_rotation_choice();
 };
 
 }  // namespace dlsm

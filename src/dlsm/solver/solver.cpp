@@ -65,11 +65,22 @@ double stable_time_step(const Model& m, double safety) {
   return safety * dt;
 }
 
-Solver::Solver(Model& model, double dt, Kinematics kinematics)
+Solver::Solver(Model& model, double dt, Kinematics kinematics, JointRotation joint_rotation)
     : model_(model), dt_(dt), kinematics_(kinematics) {
   if (model_.contacts.enabled && kinematics != Kinematics::kLarge)
     throw InputError("[contact]: new contacts need solver.kinematics = \"large\"");
   set_large_kinematics(model_.particles, kinematics == Kinematics::kLarge, model_.joint_bond_count() > 0);
+  auto& p = model_.particles;
+  if (kinematics == Kinematics::kSmall && joint_rotation == JointRotation::kRemoved &&
+      model_.joint_bond_count() > 0) {
+    model_.rotation_stencil = rotation_stencil(p.size(), model_.bonds, model_.joint_groups);
+    p.joint_rotation.assign(p.x0.size(), Vec3::Zero());
+    p.joint_couple.assign(p.x0.size(), Vec3::Zero());
+  } else {
+    model_.rotation_stencil = {};
+    p.joint_rotation = {};
+    p.joint_couple = {};
+  }
 }
 
 void Solver::set_conditions(Conditions c) {
@@ -108,6 +119,12 @@ void Solver::step(bool measure) {
       !measure && cond_.loads.empty() && model_.joint_bond_count() == 0 && !model_.contacts.enabled;
   if (fused) prescribe_velocities();
   newly_broken_.clear();
+  // The joint bonds' particles' rotations at this step's u, from the clusters the strain pass uses (a
+  // distributed step: those it reads; the joint bonds of its window join owned particles and ghosts whose
+  // clusters it holds).
+  const Index read_first = dist ? static_cast<Index>(share->read.first) : 0;
+  const Index read_last = dist ? static_cast<Index>(share->read.last) : p.size();
+  compute_joint_rotations(p, b, model_.rotation_stencil, read_first, read_last);
   with_continuum_laws(model_, [&](const auto& laws) {
     compute_strain_and_forces(p, b, laws, newly_broken_, magnitude, fused ? &integration : nullptr,
                               dist ? share->window : SlabWindow{});
@@ -115,7 +132,6 @@ void Solver::step(bool measure) {
   last_broken_.clear();
   if (!dist) {
     for (std::size_t e : newly_broken_) {
-      remove_from_moment(p, b, e);
       last_broken_.push_back({clock_.steps, clock_.time, kContinuumGroup, e, b.state[e] == kBrokenTension});
     }
     clock_.broken_continuum += newly_broken_.size();
@@ -129,6 +145,7 @@ void Solver::step(bool measure) {
         ++own_broken_continuum_;
       }
   }
+  clear_joint_couples(p, model_.rotation_stencil);
   int group = 0;
   for_each_group(model_.joint_groups, [&](auto& jg) {
     joint_events_.clear();
@@ -146,6 +163,12 @@ void Solver::step(bool measure) {
     }
     ++group;
   });
+  if (!model_.rotation_stencil.empty()) {
+    // The joint bonds' forces on the clusters of the rotations they take out. A ghost's couple is complete
+    // only on its owner (which evaluates all of its joint bonds): it comes from there.
+    if (dist) exchange_joint_couples();
+    add_rotation_reactions(p, b, model_.rotation_stencil, read_first, read_last, magnitude);
+  }
   if (model_.contacts.enabled) add_contacts(magnitude);
 
   if (!fused) {
@@ -181,6 +204,10 @@ void Solver::step(bool measure) {
   if (dist) {
     exchange_boundary();
     synced_motion_ = synced_whole_ = false;
+  } else {
+    // The clusters change at the end of the step, as in a distributed one (exchange_boundary): the joint
+    // rotations' reactions use the clusters their rotations were computed from.
+    for (std::size_t e : newly_broken_) remove_from_moment(p, b, e);
   }
   clock_.time += dt_;
   clock_.stage_time += dt_;
@@ -212,16 +239,8 @@ const char* read_bytes(const char* at, const char* end, T* data, std::size_t cou
 
 }  // namespace
 
-// To each neighbour: the displacements of its ghosts that this rank owns, and the continuum bonds of this
-// rank's slabs that broke this step and that its strain pass reads but its force pass does not evaluate.
-// From each: the same. Then the moment matrices of every bond broken in this rank's window change, in bond
-// order (the serial order).
-void Solver::exchange_boundary() {
-  const auto t0 = std::chrono::steady_clock::now();
-  auto& p = model_.particles;
-  auto& b = model_.bonds;
-  const RankShare& me = domain_.mine();
-  const std::size_t own_lo = b.slabs.begin[me.slab_first], own_hi = b.slabs.begin[me.slab_last];
+template <class Make, class Read>
+void Solver::halo_exchange(Make&& make, Read&& read) {
   std::vector<ranks::Outgoing> sends;
   std::vector<int> from;
   std::vector<ParticleRange> from_range;
@@ -229,25 +248,7 @@ void Solver::exchange_boundary() {
     if (q == domain_.rank) continue;
     const ParticleRange out = ghosts_from(domain_, domain_.rank, q);
     if (out.size() > 0) {
-      const RankShare& dst = domain_.shares[static_cast<std::size_t>(q)];
-      std::vector<std::uint64_t> breaks;
-      for (std::size_t e : newly_broken_) {
-        if (e < own_lo || e >= own_hi) continue;
-        const std::size_t s = static_cast<std::size_t>(std::min(b.i[e], b.j[e])) / b.slabs.width;
-        const bool read = s >= dst.window.strain.lo && s < dst.window.strain.hi;
-        const bool evaluated = s >= dst.window.force.lo && s < dst.window.force.hi;
-        if (read && !evaluated) breaks.push_back(e);
-      }
-      ranks::Outgoing msg{q, {}};
-      msg.data.reserve(out.size() * sizeof(Vec3) + (1 + 2 * breaks.size()) * sizeof(std::uint64_t));
-      append_bytes(msg.data, p.u.data() + out.first, out.size());
-      const std::uint64_t nb = breaks.size();
-      append_bytes(msg.data, &nb, 1);
-      append_bytes(msg.data, breaks.data(), breaks.size());
-      for (std::uint64_t e : breaks) {
-        const std::uint64_t st = b.state[e];
-        append_bytes(msg.data, &st, 1);
-      }
+      ranks::Outgoing msg{q, make(q, out)};
       bytes_sent_ += msg.data.size();
       sends.push_back(std::move(msg));
     }
@@ -258,24 +259,90 @@ void Solver::exchange_boundary() {
     }
   }
   const auto got = ranks::exchange(sends, from, group_);
+  for (std::size_t k = 0; k < got.size(); ++k) read(from_range[k], got[k]);
+}
+
+// To each neighbour: the displacements of its ghosts that this rank owns, and the continuum bonds of this
+// rank's slabs that broke this step and that its strain pass reads but its force pass does not evaluate.
+// From each: the same. Then the moment matrices of every bond broken in this rank's window change, in bond
+// order (the serial order).
+void Solver::exchange_boundary() {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto& p = model_.particles;
+  auto& b = model_.bonds;
+  const RankShare& me = domain_.mine();
+  const std::size_t own_lo = b.slabs.begin[me.slab_first], own_hi = b.slabs.begin[me.slab_last];
   std::vector<std::size_t> window_breaks = newly_broken_;
-  for (std::size_t k = 0; k < got.size(); ++k) {
-    const char* at = got[k].data();
-    const char* end = at + got[k].size();
-    at = read_bytes(at, end, p.u.data() + from_range[k].first, from_range[k].size());
-    std::uint64_t nb = 0;
-    at = read_bytes(at, end, &nb, 1);
-    std::vector<std::uint64_t> breaks(nb), states(nb);
-    at = read_bytes(at, end, breaks.data(), nb);
-    at = read_bytes(at, end, states.data(), nb);
-    for (std::size_t q = 0; q < nb; ++q) {
-      DLSM_CHECK(breaks[q] < b.size(), "boundary message names a bond beyond the bond count");
-      b.state[breaks[q]] = static_cast<std::uint8_t>(states[q]);
-      window_breaks.push_back(breaks[q]);
-    }
-  }
+  halo_exchange(
+      [&](int q, const ParticleRange& out) {
+        const RankShare& dst = domain_.shares[static_cast<std::size_t>(q)];
+        std::vector<std::uint64_t> breaks;
+        for (std::size_t e : newly_broken_) {
+          if (e < own_lo || e >= own_hi) continue;
+          const std::size_t s = static_cast<std::size_t>(std::min(b.i[e], b.j[e])) / b.slabs.width;
+          const bool read = s >= dst.window.strain.lo && s < dst.window.strain.hi;
+          const bool evaluated = s >= dst.window.force.lo && s < dst.window.force.hi;
+          if (read && !evaluated) breaks.push_back(e);
+        }
+        std::vector<char> data;
+        data.reserve(out.size() * sizeof(Vec3) + (1 + 2 * breaks.size()) * sizeof(std::uint64_t));
+        append_bytes(data, p.u.data() + out.first, out.size());
+        const std::uint64_t nb = breaks.size();
+        append_bytes(data, &nb, 1);
+        append_bytes(data, breaks.data(), breaks.size());
+        for (std::uint64_t e : breaks) {
+          const std::uint64_t st = b.state[e];
+          append_bytes(data, &st, 1);
+        }
+        return data;
+      },
+      [&](const ParticleRange& in, const std::vector<char>& msg) {
+        const char* at = msg.data();
+        const char* end = at + msg.size();
+        at = read_bytes(at, end, p.u.data() + in.first, in.size());
+        std::uint64_t nb = 0;
+        at = read_bytes(at, end, &nb, 1);
+        std::vector<std::uint64_t> breaks(nb), states(nb);
+        at = read_bytes(at, end, breaks.data(), nb);
+        at = read_bytes(at, end, states.data(), nb);
+        for (std::size_t q = 0; q < nb; ++q) {
+          DLSM_CHECK(breaks[q] < b.size(), "boundary message names a bond beyond the bond count");
+          b.state[breaks[q]] = static_cast<std::uint8_t>(states[q]);
+          window_breaks.push_back(breaks[q]);
+        }
+      });
   std::sort(window_breaks.begin(), window_breaks.end());
   for (std::size_t e : window_breaks) remove_from_moment(p, b, e);
+  exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// To each neighbour: the joint couples of the stencil particles among its ghosts that this rank owns (in
+// stencil order); from each, the same, replacing this rank's partial sums for them.
+void Solver::exchange_joint_couples() {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto& p = model_.particles;
+  const RotationStencil& st = model_.rotation_stencil;
+  auto stencil_in = [&](const ParticleRange& r) {
+    const auto lo = std::lower_bound(st.particle.begin(), st.particle.end(), static_cast<Index>(r.first));
+    const auto hi = std::lower_bound(st.particle.begin(), st.particle.end(), static_cast<Index>(r.last));
+    return std::pair{lo, hi};
+  };
+  halo_exchange(
+      [&](int, const ParticleRange& out) {
+        std::vector<char> data;
+        const auto [lo, hi] = stencil_in(out);
+        for (auto it = lo; it != hi; ++it)
+          append_bytes(data, &p.joint_couple[static_cast<std::size_t>(*it)], 1);
+        return data;
+      },
+      [&](const ParticleRange& in, const std::vector<char>& msg) {
+        const char* at = msg.data();
+        const char* end = at + msg.size();
+        const auto [lo, hi] = stencil_in(in);
+        for (auto it = lo; it != hi; ++it)
+          at = read_bytes(at, end, &p.joint_couple[static_cast<std::size_t>(*it)], 1);
+        DLSM_CHECK(at == end, "joint couple message longer than its content");
+      });
   exchange_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -373,9 +440,31 @@ std::vector<Sym3> Solver::particle_stress() {
   synchronize();
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
+  compute_joint_rotations(p, model_.bonds, model_.rotation_stencil, 0, p.size());
   auto acc =
       with_continuum_laws(model_, [&](const auto& laws) { return continuum_virial(p, model_.bonds, laws); });
   for_each_group(model_.joint_groups, [&](const auto& g) { add_joint_virial(p, g, acc); });
+  if (!model_.rotation_stencil.empty()) {
+    // The joint bonds' reactions on the clusters of their particles' rotations, from the couples at this u.
+    clear_joint_couples(p, model_.rotation_stencil);
+    for_each_group(model_.joint_groups, [&](const auto& g) {
+      for (std::size_t e = 0; e < g.size(); ++e) {
+        const auto i = static_cast<std::size_t>(g.i[e]);
+        const auto j = static_cast<std::size_t>(g.j[e]);
+        const double s = g.crossing.empty() ? 0.5 : g.crossing[e];
+        const Vec3 m = joint_bond_force(p, g, e).cross(p.x0[j] - p.x0[i]);
+        p.joint_couple[i] += s * m;
+        p.joint_couple[j] += (1.0 - s) * m;
+      }
+    });
+    const auto& b = model_.bonds;
+    for_each_rotation_reaction(p, b, model_.rotation_stencil, 0, p.size(), [&](std::size_t e, const Vec3& h) {
+      const auto& g = b.directions[b.dir[e]];
+      const Mat3 fx = h * (g.l * g.n).transpose();
+      acc[static_cast<std::size_t>(b.i[e])] += fx;
+      acc[static_cast<std::size_t>(b.j[e])] += fx;
+    });
+  }
   return virial_to_stress(p, acc);
 }
 
@@ -383,6 +472,7 @@ Metrics Solver::metrics() {
   synchronize();
   auto& p = model_.particles;
   compute_strain(p, model_.bonds);
+  compute_joint_rotations(p, model_.bonds, model_.rotation_stencil, 0, p.size());
   Metrics m = quick_metrics();
   m.strain_energy =
       with_continuum_laws(model_, [&](const auto& laws) { return bond_energy(p, model_.bonds, laws); });

@@ -60,7 +60,10 @@ class Solver {
  public:
   // Large kinematics sizes the model's Particles::gradient and rotation (kernels/large.hpp); small clears
   // them.
-  Solver(Model& model, double dt, Kinematics kinematics = Kinematics::kSmall);
+  // Small kinematics with joint bonds and JointRotation::kRemoved builds the model's rotation stencil and
+  // sizes Particles::joint_rotation (model/joint_rotation.hpp).
+  Solver(Model& model, double dt, Kinematics kinematics = Kinematics::kSmall,
+         JointRotation joint_rotation = JointRotation::kKept);
   Kinematics kinematics() const { return kinematics_; }
 
   // Installs a stage's conditions; stage time restarts at zero.
@@ -140,6 +143,11 @@ class Solver {
   bool synced_motion_ = true, synced_whole_ = true;  // since the last step
   std::size_t bytes_sent_ = 0;
   void exchange_boundary();
+  void exchange_joint_couples();
+  // One message to each rank whose ghosts this rank owns (make(rank, those ghosts) -> bytes) and one from
+  // each whose particles it reads as ghosts (read(those particles, bytes)), in rank order.
+  template <class Make, class Read>
+  void halo_exchange(Make&& make, Read&& read);
   // Every rank's owned particles of a per-particle array (elements of `unit` bytes) to every rank.
   void gather_owned(void* data, std::size_t unit);
   // Contacts: detection when needed, then their forces.

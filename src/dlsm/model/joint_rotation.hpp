@@ -1,0 +1,85 @@
+// The local rotation that joint bonds take out of their relative displacement in small kinematics
+// (solver.joint_rotation = "removed", the default).
+//
+// Why: the paper's joint spring acts on the whole relative displacement u_j - u_i (Eq. 29), so a rigid
+// rotation W of the rock around a joint loads it by W (x_j - x_i) although nothing slides. In a free body the
+// blocks between joints then turn against each other until the joint bonds' shear springs are partly
+// relieved, and the joint is softer in shear than its ks by a factor that does not depend on the particle
+// size (cubic II, an inclined set: 0.58 ks; docs/VERIFICATION.md "Rock mass"). Continuum bonds see no such
+// rotation (the strain is sym(grad u)). So each joint bond removes the rotation of the rock on either side of
+// the point where it crosses the joint: du - (s w_i + (1 - s) w_j) x (x_j - x_i), s the crossing fraction
+// from i, w the small rotation vector (half the curl) of each particle's least-squares displacement gradient
+// over its intact continuum bonds, the same cluster as its strain. A rigid motion then loads no joint bond,
+// and the jump is the linearised form of what the large kinematics takes out with its blocks' rotations
+// (kernels/large.hpp).
+//
+// The forces stay the gradient of one energy (so the stiffness is symmetric, a free body gains no spin, and
+// the explicit scheme stays stable): w_i depends on the displacements of i's cluster, so each joint bond's
+// force F also acts on that cluster. With C_i = dE/dw_i = sum over i's joint bonds of (s or 1 - s) F x dx
+// (the couple the joint bonds exert on i's rotation, Particles::joint_couple) and w_i = 1/2 sum_b w_b x du_b
+// (w_b = M_i^-1 dx_b), each continuum bond b of i carries the pair force h = 1/2 C_i x (M_i^-1 (x_j - x_i)):
+// +h on its i, -h on its j (for_each_rotation_reaction).
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "dlsm/core/types.hpp"
+#include "dlsm/model/bonds.hpp"
+#include "dlsm/model/joint_bonds.hpp"
+#include "dlsm/model/particles.hpp"
+
+namespace dlsm {
+
+// The particles that joint bonds join and, for each, its continuum bonds: bond[begin[k] .. begin[k + 1])
+// are those of particle[k], in increasing bond order (the summation order of its rotation, fixed).
+struct RotationStencil {
+  std::vector<Index> particle;  // increasing
+  std::vector<std::size_t> begin;
+  std::vector<std::size_t> bond;
+  // Per entry of bond: 1 if it was in its particle's cluster (intact) when compute_joint_rotations last ran,
+  // so that the reactions use the cluster the rotation came from even if the bond broke since.
+  std::vector<std::uint8_t> active;
+  bool empty() const { return particle.empty(); }
+  std::size_t size() const { return particle.size(); }
+};
+
+RotationStencil rotation_stencil(Index n, const ContinuumBonds& b, const JointGroups& groups);
+
+// Sets p.joint_rotation[i] (sized to the particles) for the stencil's particles i in [first, last) from the
+// current displacements: w = axial(skew(G M^-1)), G = sum over intact continuum bonds of du dx^T. Zero for
+// a degenerate cluster (M^-1 = 0); nothing for an empty stencil. Parallel over particles, each summed in its
+// stencil order: the same on any thread count.
+void compute_joint_rotations(Particles& p, const ContinuumBonds& b, RotationStencil& s, Index first,
+                             Index last);
+
+// Zeroes p.joint_couple for the stencil's particles (sizing it to the particles); the joint force sweep then
+// adds to it.
+void clear_joint_couples(Particles& p, const RotationStencil& s);
+
+// Calls f(bond, h) for each pair force h (+h on the bond's i, -h on its j) that the couples of the stencil's
+// particles in [first, last) put on their continuum bonds, in the stencil's order (a fixed summation order),
+// over the clusters of the last compute_joint_rotations.
+template <class F>
+void for_each_rotation_reaction(const Particles& p, const ContinuumBonds& b, const RotationStencil& s,
+                                Index first, Index last, F&& f) {
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const Index i = s.particle[k];
+    if (i < first || i >= last) continue;
+    const Vec3& c = p.joint_couple[static_cast<std::size_t>(i)];
+    if (c.isZero(0.0)) continue;
+    const Mat3 mi = p.moment_inv[static_cast<std::size_t>(i)].matrix();
+    for (std::size_t r = s.begin[k]; r < s.begin[k + 1]; ++r) {
+      if (!s.active[r]) continue;  // not in the cluster w_i came from
+      const std::size_t e = s.bond[r];
+      const auto& g = b.directions[b.dir[e]];
+      f(e, Vec3(0.5 * c.cross(mi * (g.l * g.n))));
+    }
+  }
+}
+
+// Adds the reactions of the couples (for_each_rotation_reaction) to p.f, serially in the stencil's order.
+void add_rotation_reactions(Particles& p, const ContinuumBonds& b, const RotationStencil& s, Index first,
+                            Index last, std::vector<double>* magnitude);
+
+}  // namespace dlsm
