@@ -192,6 +192,31 @@ TEST(Restart, BartonBandisJointResumesBitwise) {
 // share it). tests/data/checkpoint_v3/ is a run of restart_sliding.toml with output.vtk = false stopped at
 // step 200 by dlsm before that change (version 3), with its outputs: this dlsm resumes it to the
 // uninterrupted run's end, bitwise.
+// solver.joint_rotation = "removed" (model/joint_rotation.hpp): the rotations, couples and their clusters are
+// recomputed from the checkpointed state at every step, so a run of the rock-mass cube at beta = 60 (its
+// blocks shearing on the inclined joints) stopped halfway resumes bitwise, and 1 and 2 threads agree.
+TEST(Restart, JointRotationRemovedResumesBitwiseOnAnyThreadCount) {
+  const std::string file = testing::example("rock_mass/rock_mass.toml");
+  const std::string extra = " --set joints.0.set.dip=60 --set stages.0.steps=600";
+  std::vector<std::filesystem::path> ends;
+  for (int threads : {1, 2}) {
+    const std::string t = " -q --threads " + std::to_string(threads) + " ";
+    const auto full = temp_dir("rotfull" + std::to_string(threads)), part = temp_dir("rotpart");
+    ASSERT_EQ(run_dlsm("run " + file + t + "--out '" + full.string() + "'" + extra, full / "log").exit_code,
+              0);
+    const auto r = run_dlsm("run " + file + t + "--out '" + part.string() + "'" + extra + " --stop-after 300",
+                            part / "log");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto res = run_dlsm("run --resume '" + (part / "checkpoint.h5").string() + "'" + t, part / "log2");
+    ASSERT_EQ(res.exit_code, 0) << res.output;
+    expect_same_run(full, part);
+    std::filesystem::remove_all(part);
+    ends.push_back(full);
+  }
+  expect_same_run(ends[0], ends[1]);
+  for (const auto& d : ends) std::filesystem::remove_all(d);
+}
+
 TEST(Restart, VersionThreeCheckpointResumesToTheUninterruptedRun) {
   const auto data = std::filesystem::path(DLSM_SOURCE_DIR) / "tests/data/checkpoint_v3";
   EXPECT_EQ(io::read_checkpoint_header(data / "checkpoint.h5").version, 3);

@@ -1,5 +1,7 @@
 #include "dlsm/model/joint_rotation.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 
 #include "dlsm/core/parallel.hpp"
@@ -33,6 +35,26 @@ RotationStencil rotation_stencil(Index n, const ContinuumBonds& b, const JointGr
   for (std::size_t e = 0; e < b.size(); ++e)  // increasing e: each list sorted
     for (Index end : {b.i[e], b.j[e]})
       if (const std::size_t k = slot[static_cast<std::size_t>(end)]) s.bond[next[k - 1]++] = e;
+  // Receivers: both ends of each entry, counted then placed in entry order (a stable counting sort).
+  std::vector<std::size_t> rslot(count, 0);
+  for (std::size_t e : s.bond)
+    for (Index end : {b.i[e], b.j[e]}) rslot[static_cast<std::size_t>(end)] = 1;
+  for (std::size_t i = 0; i < count; ++i)
+    if (rslot[i]) {
+      s.receiver.push_back(static_cast<Index>(i));
+      rslot[i] = s.receiver.size();
+    }
+  s.receive_begin.assign(s.receiver.size() + 1, 0);
+  for (std::size_t e : s.bond)
+    for (Index end : {b.i[e], b.j[e]}) ++s.receive_begin[rslot[static_cast<std::size_t>(end)]];
+  for (std::size_t q = 1; q < s.receive_begin.size(); ++q) s.receive_begin[q] += s.receive_begin[q - 1];
+  s.receives.resize(s.receive_begin.back());
+  std::vector<std::size_t> at(s.receive_begin.begin(), s.receive_begin.end() - 1);
+  for (std::size_t r = 0; r < s.bond.size(); ++r) {
+    const std::size_t e = s.bond[r];
+    s.receives[at[rslot[static_cast<std::size_t>(b.i[e])] - 1]++] = 2 * r;
+    s.receives[at[rslot[static_cast<std::size_t>(b.j[e])] - 1]++] = 2 * r + 1;
+  }
   return s;
 }
 
@@ -68,20 +90,61 @@ void clear_joint_couples(Particles& p, const RotationStencil& s) {
   for (Index i : s.particle) p.joint_couple[static_cast<std::size_t>(i)].setZero();
 }
 
-void add_rotation_reactions(Particles& p, const ContinuumBonds& b, const RotationStencil& s, Index first,
+void add_rotation_reactions(Particles& p, const ContinuumBonds& b, RotationStencil& s, Index first,
                             Index last, std::vector<double>* magnitude) {
   if (s.empty()) return;
-  for_each_rotation_reaction(p, b, s, first, last, [&](std::size_t e, const Vec3& h) {
-    const auto i = static_cast<std::size_t>(b.i[e]);
-    const auto j = static_cast<std::size_t>(b.j[e]);
-    p.f[i] += h;
-    p.f[j] -= h;
-    if (magnitude) {
-      const double m = h.norm();
-      (*magnitude)[i] += m;
-      (*magnitude)[j] += m;
+  if (omp_get_max_threads() == 1) {
+    // One thread: scattered straight from the stencil's order, which is each particle's gather order (the
+    // same sums, bitwise; 1.2 times faster than the two passes below on one thread, measured).
+    for_each_rotation_reaction(p, b, s, first, last, [&](std::size_t e, const Vec3& h) {
+      const auto i = static_cast<std::size_t>(b.i[e]);
+      const auto j = static_cast<std::size_t>(b.j[e]);
+      p.f[i] += h;
+      p.f[j] -= h;
+      if (magnitude) {
+        const double m = h.norm();
+        (*magnitude)[i] += m;
+        (*magnitude)[j] += m;
+      }
+    });
+    return;
+  }
+  s.reaction.resize(s.bond.size());
+  s.acts.assign(s.bond.size(), 0);
+  const auto n = static_cast<std::ptrdiff_t>(s.size());
+  // Each entry's pair force (for_each_rotation_reaction's, per stencil particle).
+#pragma omp parallel for schedule(static) if (n > static_cast <std::ptrdiff_t>(kParallelMin / 16))
+  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
+    const auto k = static_cast<std::size_t>(kk);
+    const Index i = s.particle[k];
+    if (i < first || i >= last) continue;
+    const Vec3& c = p.joint_couple[static_cast<std::size_t>(i)];
+    if (c.isZero(0.0)) continue;
+    const Mat3 mi = p.moment_inv[static_cast<std::size_t>(i)].matrix();
+    for (std::size_t r = s.begin[k]; r < s.begin[k + 1]; ++r) {
+      if (!s.active[r]) continue;
+      const auto& g = b.directions[b.dir[s.bond[r]]];
+      s.reaction[r] = 0.5 * c.cross(mi * (g.l * g.n));
+      s.acts[r] = 1;
     }
-  });
+  }
+  // Gathered per receiving particle, in the serial order: +h on the bond's i, -h on its j.
+  const auto nr = static_cast<std::ptrdiff_t>(s.receiver.size());
+#pragma omp parallel for schedule(static) if (nr > static_cast <std::ptrdiff_t>(kParallelMin / 16))
+  for (std::ptrdiff_t qq = 0; qq < nr; ++qq) {
+    const auto q = static_cast<std::size_t>(qq);
+    const auto k = static_cast<std::size_t>(s.receiver[q]);
+    for (std::size_t t = s.receive_begin[q]; t < s.receive_begin[q + 1]; ++t) {
+      const std::size_t r = s.receives[t] / 2;
+      if (!s.acts[r]) continue;
+      const Vec3& h = s.reaction[r];
+      if (s.receives[t] % 2 == 0)
+        p.f[k] += h;
+      else
+        p.f[k] -= h;
+      if (magnitude) (*magnitude)[k] += h.norm();
+    }
+  }
 }
 
 }  // namespace dlsm

@@ -40,6 +40,16 @@ struct RotationStencil {
   // Per entry of bond: 1 if it was in its particle's cluster (intact) when compute_joint_rotations last ran,
   // so that the reactions use the cluster the rotation came from even if the bond broke since.
   std::vector<std::uint8_t> active;
+  // The particles the reactions act on (both ends of every stencil bond), increasing, and for each its
+  // entries of bond in the serial order of the reactions (stencil particle, then bond), as 2 r + (1 if it is
+  // the bond's j): receives[receive_begin[q] .. receive_begin[q + 1]) for receiver[q]. The reactions are
+  // gathered per receiving particle in that order, so a parallel pass adds them as a serial one would.
+  std::vector<Index> receiver;
+  std::vector<std::size_t> receive_begin;
+  std::vector<std::size_t> receives;
+  // Per step scratch: each entry's pair force, and whether it acts (its particle in range, in its cluster).
+  std::vector<Vec3> reaction;
+  std::vector<std::uint8_t> acts;
   bool empty() const { return particle.empty(); }
   std::size_t size() const { return particle.size(); }
 };
@@ -78,8 +88,9 @@ void for_each_rotation_reaction(const Particles& p, const ContinuumBonds& b, con
   }
 }
 
-// Adds the reactions of the couples (for_each_rotation_reaction) to p.f, serially in the stencil's order.
-void add_rotation_reactions(Particles& p, const ContinuumBonds& b, const RotationStencil& s, Index first,
+// Adds the reactions of the couples (for_each_rotation_reaction) to p.f (and their magnitudes), each
+// particle's in the stencil's order: parallel, the same on any thread count.
+void add_rotation_reactions(Particles& p, const ContinuumBonds& b, RotationStencil& s, Index first,
                             Index last, std::vector<double>* magnitude);
 
 }  // namespace dlsm
