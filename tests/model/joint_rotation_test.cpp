@@ -50,6 +50,17 @@ struct JointedCube {
     add_rotation_reactions(p, m.bonds, m.rotation_stencil, 0, p.size(), nullptr);
     return p.f;
   }
+  // The joint part of forces(): all forces minus the continuum bonds'.
+  std::vector<Vec3> joint_forces_now() {
+    const auto all = forces();
+    auto& p = m.particles;
+    compute_strain(p, m.bonds);
+    std::vector<std::size_t> broken;
+    compute_bond_forces(p, m.bonds, m.continuum_laws<ElastoBrittle>(), broken, nullptr);
+    std::vector<Vec3> f(all.size());
+    for (std::size_t i = 0; i < f.size(); ++i) f[i] = all[i] - p.f[i];
+    return f;
+  }
   double joint_energy_now() {
     auto& p = m.particles;
     compute_joint_rotations(p, m.bonds, m.rotation_stencil, 0, p.size());
@@ -91,17 +102,7 @@ TEST(JointRotation, JointForcesAreMinusTheGradientOfTheJointEnergy) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-1e-4, 1e-4);
   for (auto& u : p.u) u = Vec3(U(rng), U(rng), U(rng));
-  // The joint part of the forces alone: all forces minus the continuum bonds'.
-  auto joint_forces_now = [&] {
-    const auto all = c.forces();
-    compute_strain(p, c.m.bonds);
-    std::vector<std::size_t> broken;
-    compute_bond_forces(p, c.m.bonds, c.m.continuum_laws<ElastoBrittle>(), broken, nullptr);
-    std::vector<Vec3> f(all.size());
-    for (std::size_t i = 0; i < f.size(); ++i) f[i] = all[i] - p.f[i];
-    return f;
-  };
-  const auto f = joint_forces_now();
+  const auto f = c.joint_forces_now();
   const std::vector<Vec3> u0 = p.u;
   double fmax = 0;
   for (const auto& v : f) fmax = std::max(fmax, v.norm());
@@ -132,14 +133,11 @@ TEST(JointRotation, JointForcesExertNoNetForceOrTorque) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> U(-1e-4, 1e-4);
   for (auto& u : p.u) u = Vec3(U(rng), U(rng), U(rng));
-  const auto all = c.forces();
-  compute_strain(p, c.m.bonds);
-  std::vector<std::size_t> broken;
-  compute_bond_forces(p, c.m.bonds, c.m.continuum_laws<ElastoBrittle>(), broken, nullptr);
+  const auto fjoint = c.joint_forces_now();
   Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
   double scale = 0;
-  for (std::size_t i = 0; i < all.size(); ++i) {
-    const Vec3 fj = all[i] - p.f[i];
+  for (std::size_t i = 0; i < fjoint.size(); ++i) {
+    const Vec3& fj = fjoint[i];
     force += fj;
     torque += p.x0[i].cross(fj);
     scale += fj.norm() * 5.0;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "dlsm/kernels/joint_forces.hpp"
+#include "dlsm/model/joint_rotation.hpp"
 #include "dlsm/model/slab_loop.hpp"
 
 HWY_BEFORE_NAMESPACE();
@@ -32,7 +33,7 @@ void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& eve
   const auto& sl = g.slabs;
   const auto& laws = g.laws;
   // The couples of the rotations the joint bonds take out (model/joint_rotation.hpp), when they do.
-  Vec3* couple = p.joint_rotation.empty() ? nullptr : p.joint_couple.data();
+  const bool couples = !p.joint_rotation.empty();
 #pragma omp parallel if (g.size() > kParallelMin)
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
@@ -47,12 +48,7 @@ void joint_forces(Particles& p, JointGroup<Law>& g, std::vector<JointEvent>& eve
           g.state[e] = r.state;
           p.f[i] += r.force;
           p.f[j] -= r.force;
-          if (couple) {
-            const double at = g.crossing.empty() ? 0.5 : g.crossing[e];
-            const Vec3 m = r.force.cross(p.x0[j] - p.x0[i]);
-            couple[i] += at * m;
-            couple[j] += (1.0 - at) * m;
-          }
+          if (couples) add_joint_couple(p, g, e, r.force);
           if (magnitude) {
             const double m = r.force.norm();
             (*magnitude)[i] += m;

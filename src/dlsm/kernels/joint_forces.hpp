@@ -21,7 +21,7 @@ DLSM_INLINE JointKinematics joint_kinematics(const Particles& p, const JointBond
   if (!p.joint_rotation.empty()) {  // the rock's rotation on either side taken out (model/joint_rotation.hpp)
     const auto i = static_cast<std::size_t>(g.i[e]);
     const auto j = static_cast<std::size_t>(g.j[e]);
-    const double s = g.crossing.empty() ? 0.5 : g.crossing[e];
+    const double s = g.crossing_at(e);
     const Vec3 w = s * p.joint_rotation[i] + (1.0 - s) * p.joint_rotation[j];
     k.du -= w.cross(p.x0[j] - p.x0[i]);
   }

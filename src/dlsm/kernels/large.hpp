@@ -139,7 +139,7 @@ DLSM_INLINE LargeJointBond large_joint_kinematics(const Particles& p, const Join
   // two blocks turning relative to each other about P; an unknown rotation is the other block's).
   const Quat& ra = qa.coeffs().squaredNorm() > 0 ? qa : r.q;
   const Quat& rb = qb.coeffs().squaredNorm() > 0 ? qb : r.q;
-  const double s = g.crossing.empty() ? 0.5 : g.crossing[e];
+  const double s = g.crossing_at(e);
   const Vec3 carried = s * (ra * dx) + (1.0 - s) * (rb * dx);
   r.k = JointKinematics{Vec3(r.q.conjugate() * Vec3(r.d - carried)), g.normal[e], g.area[e]};
   if (!g.du0.empty()) r.k.du += g.du0[e];

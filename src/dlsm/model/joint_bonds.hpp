@@ -58,6 +58,8 @@ struct JointBonds {
   BondSlabs slabs;
 
   std::size_t size() const { return i.size(); }
+  // Where the joint crosses bond e, from i (the middle for bonds stored without it).
+  double crossing_at(std::size_t e) const { return crossing.empty() ? 0.5 : crossing[e]; }
 };
 
 // The bonds of every joint of one law.

@@ -9,6 +9,9 @@
 
 namespace dlsm {
 
+// Stencil particles per parallel pass below which one thread does it (each carries ~18 bonds of work).
+constexpr std::ptrdiff_t kStencilParallelMin = static_cast<std::ptrdiff_t>(kParallelMin / 16);
+
 RotationStencil rotation_stencil(Index n, const ContinuumBonds& b, const JointGroups& groups) {
   const auto count = static_cast<std::size_t>(n);
   std::vector<std::uint8_t> joined(count, 0);
@@ -65,7 +68,7 @@ void compute_joint_rotations(Particles& p, const ContinuumBonds& b, RotationSten
   p.joint_rotation.resize(p.x0.size(), Vec3::Zero());
   const auto lo = std::lower_bound(s.particle.begin(), s.particle.end(), first) - s.particle.begin();
   const auto hi = std::lower_bound(s.particle.begin(), s.particle.end(), last) - s.particle.begin();
-#pragma omp parallel for schedule(static) if (hi - lo > static_cast <std::ptrdiff_t>(kParallelMin / 16))
+#pragma omp parallel for schedule(static) if (hi - lo > kStencilParallelMin)
   for (std::ptrdiff_t k = lo; k < hi; ++k) {
     const auto i = static_cast<std::size_t>(s.particle[static_cast<std::size_t>(k)]);
     // G = sum du dx^T: the same for either end of a bond (du and dx both change sign).
@@ -112,25 +115,17 @@ void add_rotation_reactions(Particles& p, const ContinuumBonds& b, RotationStenc
   s.reaction.resize(s.bond.size());
   s.acts.assign(s.bond.size(), 0);
   const auto n = static_cast<std::ptrdiff_t>(s.size());
-  // Each entry's pair force (for_each_rotation_reaction's, per stencil particle).
-#pragma omp parallel for schedule(static) if (n > static_cast <std::ptrdiff_t>(kParallelMin / 16))
-  for (std::ptrdiff_t kk = 0; kk < n; ++kk) {
-    const auto k = static_cast<std::size_t>(kk);
-    const Index i = s.particle[k];
-    if (i < first || i >= last) continue;
-    const Vec3& c = p.joint_couple[static_cast<std::size_t>(i)];
-    if (c.isZero(0.0)) continue;
-    const Mat3 mi = p.moment_inv[static_cast<std::size_t>(i)].matrix();
-    for (std::size_t r = s.begin[k]; r < s.begin[k + 1]; ++r) {
-      if (!s.active[r]) continue;
-      const auto& g = b.directions[b.dir[s.bond[r]]];
-      s.reaction[r] = 0.5 * c.cross(mi * (g.l * g.n));
-      s.acts[r] = 1;
-    }
-  }
+  // Each entry's pair force, per stencil particle as for_each_rotation_reaction computes it.
+#pragma omp parallel for schedule(static) if (n > kStencilParallelMin)
+  for (std::ptrdiff_t k = 0; k < n; ++k)
+    rotation_reactions_of(p, b, s, static_cast<std::size_t>(k), first, last,
+                          [&](std::size_t r, std::size_t, const Vec3& h) {
+                            s.reaction[r] = h;
+                            s.acts[r] = 1;
+                          });
   // Gathered per receiving particle, in the serial order: +h on the bond's i, -h on its j.
   const auto nr = static_cast<std::ptrdiff_t>(s.receiver.size());
-#pragma omp parallel for schedule(static) if (nr > static_cast <std::ptrdiff_t>(kParallelMin / 16))
+#pragma omp parallel for schedule(static) if (nr > kStencilParallelMin)
   for (std::ptrdiff_t qq = 0; qq < nr; ++qq) {
     const auto q = static_cast<std::size_t>(qq);
     const auto k = static_cast<std::size_t>(s.receiver[q]);

@@ -1,5 +1,5 @@
 // The local rotation that joint bonds take out of their relative displacement in small kinematics
-// (solver.joint_rotation = "removed", the default).
+// (solver.joint_rotation = "removed"; the default, "kept", is the paper's whole relative displacement).
 //
 // Why: the paper's joint spring acts on the whole relative displacement u_j - u_i (Eq. 29), so a rigid
 // rotation W of the rock around a joint loads it by W (x_j - x_i) although nothing slides. In a free body the
@@ -63,29 +63,49 @@ RotationStencil rotation_stencil(Index n, const ContinuumBonds& b, const JointGr
 void compute_joint_rotations(Particles& p, const ContinuumBonds& b, RotationStencil& s, Index first,
                              Index last);
 
+// Adds joint bond e's share of the couples on its particles' rotations, dE/dw_i = s F x dx and
+// dE/dw_j = (1 - s) F x dx (F its force on i, dx = x_j - x_i, s where the joint crosses it), to
+// p.joint_couple.
+DLSM_INLINE void add_joint_couple(Particles& p, const JointBonds& g, std::size_t e, const Vec3& force) {
+  const auto i = static_cast<std::size_t>(g.i[e]);
+  const auto j = static_cast<std::size_t>(g.j[e]);
+  const double s = g.crossing_at(e);
+  const Vec3 m = force.cross(p.x0[j] - p.x0[i]);
+  p.joint_couple[i] += s * m;
+  p.joint_couple[j] += (1.0 - s) * m;
+}
+
 // Zeroes p.joint_couple for the stencil's particles (sizing it to the particles); the joint force sweep then
 // adds to it.
 void clear_joint_couples(Particles& p, const RotationStencil& s);
 
-// Calls f(bond, h) for each pair force h (+h on the bond's i, -h on its j) that the couples of the stencil's
-// particles in [first, last) put on their continuum bonds, in the stencil's order (a fixed summation order),
-// over the clusters of the last compute_joint_rotations.
+// Calls f(entry, bond, h) for each pair force h (+h on the bond's i, -h on its j) that the couple of stencil
+// particle k puts on its continuum bonds (entries bond[begin[k] .. begin[k + 1]) of the last
+// compute_joint_rotations' cluster), if k's particle is in [first, last).
+template <class F>
+void rotation_reactions_of(const Particles& p, const ContinuumBonds& b, const RotationStencil& s,
+                           std::size_t k, Index first, Index last, F&& f) {
+  const Index i = s.particle[k];
+  if (i < first || i >= last) return;
+  const Vec3& c = p.joint_couple[static_cast<std::size_t>(i)];
+  if (c.isZero(0.0)) return;
+  const Mat3 mi = p.moment_inv[static_cast<std::size_t>(i)].matrix();
+  for (std::size_t r = s.begin[k]; r < s.begin[k + 1]; ++r) {
+    if (!s.active[r]) continue;  // not in the cluster w_i came from
+    const std::size_t e = s.bond[r];
+    const auto& g = b.directions[b.dir[e]];
+    f(r, e, Vec3(0.5 * c.cross(mi * (g.l * g.n))));
+  }
+}
+
+// Calls f(bond, h) for every pair force of the couples of the stencil's particles in [first, last), in the
+// stencil's order (a fixed summation order).
 template <class F>
 void for_each_rotation_reaction(const Particles& p, const ContinuumBonds& b, const RotationStencil& s,
                                 Index first, Index last, F&& f) {
-  for (std::size_t k = 0; k < s.size(); ++k) {
-    const Index i = s.particle[k];
-    if (i < first || i >= last) continue;
-    const Vec3& c = p.joint_couple[static_cast<std::size_t>(i)];
-    if (c.isZero(0.0)) continue;
-    const Mat3 mi = p.moment_inv[static_cast<std::size_t>(i)].matrix();
-    for (std::size_t r = s.begin[k]; r < s.begin[k + 1]; ++r) {
-      if (!s.active[r]) continue;  // not in the cluster w_i came from
-      const std::size_t e = s.bond[r];
-      const auto& g = b.directions[b.dir[e]];
-      f(e, Vec3(0.5 * c.cross(mi * (g.l * g.n))));
-    }
-  }
+  for (std::size_t k = 0; k < s.size(); ++k)
+    rotation_reactions_of(p, b, s, k, first, last,
+                          [&](std::size_t, std::size_t e, const Vec3& h) { f(e, h); });
 }
 
 // Adds the reactions of the couples (for_each_rotation_reaction) to p.f (and their magnitudes), each

@@ -37,8 +37,9 @@ const ChoiceParam& SolverParams::joint_rotation_choice() {
         "the jump across the joint: u_j - u_i with the rotation of the rock on either side taken out (each "
         "particle's local rotation, the skew part of its strain cluster's displacement gradient, and the "
         "joint bonds' reactions on those clusters), so that a rotation of the rock loads no joint bond, as "
-        "in large kinematics. Experimental: not yet with an initial stress or a distributed run checked "
-        "against every example (docs/VERIFICATION.md \"Rock mass\")"}}};
+        "in large kinematics. Experimental: refused with an initial stress, and a joint stiff against one "
+        "particle gap of rock (kn d / E >~ 1) can open under its block's own weight (docs/VERIFICATION.md "
+        "\"Rock mass\")"}}};
   return choice;
 }
 

@@ -448,14 +448,7 @@ std::vector<Sym3> Solver::particle_stress() {
     // The joint bonds' reactions on the clusters of their particles' rotations, from the couples at this u.
     clear_joint_couples(p, model_.rotation_stencil);
     for_each_group(model_.joint_groups, [&](const auto& g) {
-      for (std::size_t e = 0; e < g.size(); ++e) {
-        const auto i = static_cast<std::size_t>(g.i[e]);
-        const auto j = static_cast<std::size_t>(g.j[e]);
-        const double s = g.crossing.empty() ? 0.5 : g.crossing[e];
-        const Vec3 m = joint_bond_force(p, g, e).cross(p.x0[j] - p.x0[i]);
-        p.joint_couple[i] += s * m;
-        p.joint_couple[j] += (1.0 - s) * m;
-      }
+      for (std::size_t e = 0; e < g.size(); ++e) add_joint_couple(p, g, e, joint_bond_force(p, g, e));
     });
     const auto& b = model_.bonds;
     for_each_rotation_reaction(p, b, model_.rotation_stencil, 0, p.size(), [&](std::size_t e, const Vec3& h) {
